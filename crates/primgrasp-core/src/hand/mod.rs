@@ -1,0 +1,2 @@
+//! The hand model: links, DOFs, breakaway, preshapes.
+pub mod preshape;
