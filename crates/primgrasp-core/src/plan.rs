@@ -1,1 +1,174 @@
-//! (in progress)
+//! The planner: generate candidates from the object's primitives, test each on the real mesh in
+//! parallel, and rank the force-closure grasps (the whole system of the paper).
+//!
+//! The [`Scene`] is never mutated while a plan runs and each candidate owns its state, so the
+//! parallel loop needs no locks; results are collected in candidate order, and the ranking breaks
+//! quality ties by candidate index, so a plan gives the same answer with 1 thread or 16.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::collision::{mesh_body, BodyKind, World};
+use crate::hand::{Hand, LinkId};
+use crate::material::{FrictionTable, UnknownMaterialPair};
+use crate::object::GraspObject;
+use crate::primitives::rules::{generate_all, START_DISTANCE};
+use crate::primitives::sampling::{Density, SamplingError, SamplingParams};
+use crate::primitives::Candidate;
+use crate::quality::{QualityMeasure, WrenchParams};
+use crate::simulate::{Outcome, SimSettings, TrialContext, TrialResult};
+
+/// Everything a plan reads: fixed during the plan.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The hand model.
+    pub hand: Hand,
+    /// The object (its frame is the plan frame).
+    pub object: GraspObject,
+    /// Friction coefficients by material pair.
+    pub friction: FrictionTable,
+}
+
+/// Options of a plan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanOptions {
+    /// Sampling density for the automatic sampling parameters.
+    pub density: Density,
+    /// Per-primitive sampling parameters replacing the automatic ones (same length as the
+    /// primitives, or empty).
+    pub sampling_overrides: Vec<Option<SamplingParams>>,
+    /// Worker threads (0: rayon's default, one per core).
+    pub threads: usize,
+    /// Friction pyramid edges per contact.
+    pub friction_edges: usize,
+    /// Grasp test settings. `max_approach` is replaced by the start distance plus the object's
+    /// bounding diameter when it is not finite.
+    pub sim: SimSettings,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        Self {
+            density: Density::Default,
+            sampling_overrides: Vec::new(),
+            threads: 0,
+            friction_edges: 8,
+            sim: SimSettings { max_approach: f64::INFINITY, ..SimSettings::default() },
+        }
+    }
+}
+
+/// Why a plan could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    /// Bad sampling parameters.
+    #[error(transparent)]
+    Sampling(#[from] SamplingError),
+    /// A material pair missing from the friction table.
+    #[error(transparent)]
+    Material(#[from] UnknownMaterialPair),
+    /// A bad option.
+    #[error("invalid option {0}")]
+    Option(String),
+}
+
+/// Counts of a plan, like the paper's Table 1.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanSummary {
+    /// Candidates tested.
+    pub tested: usize,
+    /// Force-closure grasps found.
+    pub force_closure: usize,
+    /// Wall time of generation and testing (s).
+    pub seconds: f64,
+    /// Count per outcome, in [`Outcome::ALL`] order.
+    pub outcomes: Vec<(Outcome, usize)>,
+}
+
+/// The result of a plan.
+#[derive(Clone, Debug)]
+pub struct PlanResult {
+    /// Every candidate, in generation order.
+    pub candidates: Vec<Candidate>,
+    /// The test result of each candidate (same order).
+    pub trials: Vec<TrialResult>,
+    /// Indices of the force-closure candidates, best quality first (ties: lower index first).
+    pub ranking: Vec<usize>,
+    /// Counts and time.
+    pub summary: PlanSummary,
+}
+
+fn friction_lookup(scene: &Scene) -> Result<Vec<(LinkId, f64)>, UnknownMaterialPair> {
+    let state = scene.hand.open_state(0.0);
+    scene
+        .hand
+        .link_poses(&state)
+        .into_iter()
+        .map(|(id, _)| Ok((id, scene.friction.get(&scene.hand.link(id).material, &scene.object.material)?)))
+        .collect()
+}
+
+/// Generate the candidates of `scene` for `options` (paper section 4).
+pub fn candidates(scene: &Scene, options: &PlanOptions) -> Result<Vec<Candidate>, PlanError> {
+    let n = scene.object.primitives.len();
+    if !options.sampling_overrides.is_empty() && options.sampling_overrides.len() != n {
+        return Err(PlanError::Option(format!(
+            "sampling_overrides: expected {n} entries (one per primitive) or none, got {}",
+            options.sampling_overrides.len()
+        )));
+    }
+    let overrides = if options.sampling_overrides.is_empty() { vec![None; n] } else { options.sampling_overrides.clone() };
+    Ok(generate_all(&scene.object.primitives, options.density, &overrides)?)
+}
+
+/// Plan grasps of `scene`: generate, test every candidate in parallel, rank. `progress` counts
+/// the candidates tested so far (for a progress bar polled from another thread).
+pub fn plan(scene: &Scene, options: &PlanOptions, progress: &AtomicUsize) -> Result<PlanResult, PlanError> {
+    let t0 = Instant::now();
+    if options.friction_edges < 3 {
+        return Err(PlanError::Option(format!("friction_edges: must be >= 3, got {}", options.friction_edges)));
+    }
+    let candidates = candidates(scene, options)?;
+    let frictions = friction_lookup(scene)?;
+    let friction = move |link: LinkId, body: BodyKind| -> f64 {
+        match body {
+            BodyKind::Object => frictions.iter().find(|(id, _)| *id == link).map_or(0.0, |(_, mu)| *mu),
+            BodyKind::Obstacle(_) => 0.0,
+        }
+    };
+    let world = World { bodies: vec![mesh_body(BodyKind::Object, scene.object.mesh.clone(), crate::math::Pose::identity())] };
+    let mut sim = options.sim;
+    if !sim.max_approach.is_finite() {
+        sim.max_approach = START_DISTANCE + 2.0 * scene.object.bounding_radius();
+    }
+    let ctx = TrialContext {
+        hand: &scene.hand,
+        world: &world,
+        friction: &friction,
+        wrench_params: WrenchParams::new(scene.object.cog, scene.object.max_radius).with_edges(options.friction_edges),
+        measure: QualityMeasure::EpsilonL1,
+        settings: sim,
+    };
+    let run = |c: &Candidate| {
+        let r = ctx.run(&c.hand_pose(), c.preshape);
+        progress.fetch_add(1, Ordering::Relaxed);
+        r
+    };
+    let trials: Vec<TrialResult> = if options.threads == 1 {
+        candidates.iter().map(run).collect()
+    } else {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(options.threads)
+            .build()
+            .map_err(|e| PlanError::Option(format!("threads: {e}")))?;
+        pool.install(|| candidates.par_iter().map(run).collect())
+    };
+    let mut ranking: Vec<usize> = (0..trials.len()).filter(|&i| trials[i].outcome == Outcome::Ok).collect();
+    let q = |i: usize| trials[i].grasp.as_ref().map_or(0.0, |g| g.quality);
+    ranking.sort_by(|&a, &b| q(b).total_cmp(&q(a)).then(a.cmp(&b)));
+    let outcomes = Outcome::ALL.iter().map(|&o| (o, trials.iter().filter(|t| t.outcome == o).count())).collect();
+    let summary = PlanSummary { tested: trials.len(), force_closure: ranking.len(), seconds: t0.elapsed().as_secs_f64(), outcomes };
+    Ok(PlanResult { candidates, trials, ranking, summary })
+}

@@ -1,0 +1,228 @@
+//! The Barrett BH8 hand (paper section 3), built from the numbers in graspit-facts.md section 1.
+//!
+//! Palm frame: approach along +z, the palm contact face at z = 0, the thumb on the -y side.
+//! Finger bases (mm, composed left to right): finger 1 `T(25, 0, -1) Ry(180)`, finger 2
+//! `T(-25, 0, -1)`, thumb `T(0, -50, -1) Ry(-90) Rz(-90)`. Standard DH per joint
+//! (theta0, d, a, alpha):
+//!
+//! | joint | theta | a (mm) | alpha | range |
+//! |---|---|---|---|---|
+//! | spread (fingers 1, 2) | s + 90 | 50 | -90 / +90 | s in 0..180 deg |
+//! | proximal | q + 5 | 70 | 0 | q in 0..144 deg |
+//! | distal | q/3 + 40 | 55 | 0 | coupled value 0..48 deg |
+//!
+//! The distal joint follows q/3 while the finger closes freely. The facts sheet gives its range
+//! as 0..144 deg of the flexion DOF, which through the 1/3 coupling is a distal joint range of
+//! 0..48 deg: the real BH8's fingertip range. Breakaway moves the distal within that range.
+//!
+//! Link geometry is ours: convex boxes and hulls sized to the link bounding boxes of the facts
+//! sheet (palm 89.0 x 108.9 x 95.7 mm, knuckle 76.3 x 47.3 x 24.8, proximal 91.8 x 26.7 x 18.9,
+//! distal 67.5 x 19.9 x 23.0), each in its link's DH frame. Links whose DH frame sits at the far
+//! joint extend along -x from it; a link's inner (closing) face is its +y side.
+
+use nalgebra::{Isometry3, Vector3};
+
+use crate::hand::link::{ConvexPiece, Link};
+use crate::hand::model::{Finger, Hand};
+use crate::kinematics::{Dh, RevoluteJoint};
+use crate::math::{deg, mm, Pose, Pt3};
+
+/// The default link material (the paper: "the links of the Barrett hand are plastic").
+pub const DEFAULT_MATERIAL: &str = "plastic";
+
+fn box_mm(min: [f64; 3], max: [f64; 3]) -> ConvexPiece {
+    ConvexPiece::aabb(min.map(mm), max.map(mm))
+}
+
+fn link(name: String, pieces: Vec<ConvexPiece>) -> Link {
+    Link { name, pieces, material: DEFAULT_MATERIAL.to_owned() }
+}
+
+/// The palm: the main block under the contact face and the thumb's fixed knuckle housing.
+fn palm() -> Link {
+    link(
+        "palm".to_owned(),
+        vec![
+            box_mm([-44.5, -44.5, -82.9], [44.5, 44.5, 0.0]),
+            box_mm([-12.4, -64.4, -34.5], [12.4, -20.0, 12.8]),
+        ],
+    )
+}
+
+/// The knuckle (link 1): the housing around the proximal joint, carried by the spread joint.
+fn knuckle(name: &str) -> Link {
+    link(format!("{name}.knuckle"), vec![box_mm([-30.0, -33.5, -12.4], [14.4, 13.8, 12.4])])
+}
+
+/// The proximal link (link 2): joint axis at x = -70 mm, distal joint at the origin.
+fn proximal(name: &str) -> Link {
+    link(format!("{name}.proximal"), vec![box_mm([-84.0, -11.75, -9.4], [7.7, 15.0, 9.4])])
+}
+
+/// The distal link (link 3): joint axis at x = -55 mm, the fingertip at the origin, tapered
+/// toward the tip.
+fn distal(name: &str) -> Link {
+    let mut pts = Vec::new();
+    for (x, y0, y1, z) in [(-65.5, -9.1, 10.7, 11.5), (-20.0, -9.1, 10.7, 11.5), (2.0, -2.0, 8.0, 8.0)] {
+        for y in [y0, y1] {
+            for zz in [-z, z] {
+                pts.push(Pt3::new(mm(x), mm(y), mm(zz)));
+            }
+        }
+    }
+    link(format!("{name}.distal"), vec![ConvexPiece::hull(&pts)])
+}
+
+fn flexion_joints() -> (RevoluteJoint, RevoluteJoint) {
+    let proximal = RevoluteJoint { dh: Dh { theta0: deg(5.0), d: 0.0, a: mm(70.0), alpha: 0.0 }, lower: 0.0, upper: deg(144.0) };
+    let distal = RevoluteJoint { dh: Dh { theta0: deg(40.0), d: 0.0, a: mm(55.0), alpha: 0.0 }, lower: 0.0, upper: deg(48.0) };
+    (proximal, distal)
+}
+
+fn spreading_finger(name: &str, base: Pose, alpha: f64) -> Finger {
+    let (proximal_joint, distal_joint) = flexion_joints();
+    let spread = RevoluteJoint { dh: Dh { theta0: deg(90.0), d: 0.0, a: mm(50.0), alpha }, lower: 0.0, upper: deg(180.0) };
+    Finger {
+        name: name.to_owned(),
+        base,
+        spread: Some((spread, knuckle(name))),
+        proximal: proximal_joint,
+        proximal_link: proximal(name),
+        distal: distal_joint,
+        distal_link: distal(name),
+        distal_ratio: 1.0 / 3.0,
+    }
+}
+
+/// The Barrett BH8 hand with every link in [`DEFAULT_MATERIAL`].
+pub fn barrett_bh8() -> Hand {
+    let y = Vector3::y_axis();
+    let z = Vector3::z_axis();
+    let f1_base = Isometry3::translation(mm(25.0), 0.0, mm(-1.0)) * Isometry3::rotation(y.into_inner() * deg(180.0));
+    let f2_base = Isometry3::translation(mm(-25.0), 0.0, mm(-1.0));
+    let thumb_base = Isometry3::translation(0.0, mm(-50.0), mm(-1.0))
+        * Isometry3::rotation(y.into_inner() * deg(-90.0))
+        * Isometry3::rotation(z.into_inner() * deg(-90.0));
+    let (proximal_joint, distal_joint) = flexion_joints();
+    let thumb = Finger {
+        name: "thumb".to_owned(),
+        base: thumb_base,
+        spread: None,
+        proximal: proximal_joint,
+        proximal_link: proximal("thumb"),
+        distal: distal_joint,
+        distal_link: distal("thumb"),
+        distal_ratio: 1.0 / 3.0,
+    };
+    Hand {
+        name: "barrett_bh8".to_owned(),
+        palm: palm(),
+        fingers: vec![spreading_finger("finger1", f1_base, deg(-90.0)), spreading_finger("finger2", f2_base, deg(90.0)), thumb],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hand::model::HandState;
+    use crate::hand::preshape::Preshape;
+
+    fn tip(hand: &Hand, f: usize, state: &HandState) -> Vector3<f64> {
+        hand.finger_frames(f, state).distal.translation.vector / 1e-3
+    }
+
+    #[test]
+    fn fingertips_at_rest_match_graspit() {
+        // graspit-facts.md section 1: (+-25, 158.6, 44.0) and the thumb at (0, -158.6, 44.0) mm.
+        let hand = barrett_bh8();
+        let s = hand.open_state(0.0);
+        let expect = [Vector3::new(25.0, 158.6, 44.0), Vector3::new(-25.0, 158.6, 44.0), Vector3::new(0.0, -158.6, 44.0)];
+        for (f, e) in expect.iter().enumerate() {
+            let t = tip(&hand, f, &s);
+            assert!((t - e).norm() < 0.06, "finger {f}: {t:?} vs {e:?}");
+        }
+    }
+
+    #[test]
+    fn fingertip_follows_the_planar_two_link_formula() {
+        // In its flexion plane a finger is a planar 2R chain: with the 5 and 40 deg offsets,
+        // reach = 50 + 70 cos(q + 5) + 55 cos(q + 5 + d + 40), height = -1 + 70 sin(..) + 55 sin(..).
+        let hand = barrett_bh8();
+        for &(q, d) in &[(0.3, 0.1), (1.2, 0.4), (2.0, 0.8)] {
+            let mut s = hand.open_state(0.0);
+            s.proximal[1] = q;
+            s.distal[1] = d;
+            let t = tip(&hand, 1, &s);
+            let a1 = q + deg(5.0);
+            let a2 = a1 + d + deg(40.0);
+            assert!((t.y - (50.0 + 70.0 * a1.cos() + 55.0 * a2.cos())).abs() < 1e-9);
+            assert!((t.z - (-1.0 + 70.0 * a1.sin() + 55.0 * a2.sin())).abs() < 1e-9);
+            assert!((t.x + 25.0).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn spherical_preshape_spaces_the_fingers_120_degrees_apart() {
+        let hand = barrett_bh8();
+        let s = hand.open_state(Preshape::Spherical.spread());
+        let dirs: Vec<f64> = (0..3)
+            .map(|f| {
+                let fr = hand.finger_frames(f, &s);
+                let k = fr.before_proximal.translation.vector;
+                let t = fr.distal.translation.vector;
+                let d = t - k;
+                d.y.atan2(d.x).to_degrees()
+            })
+            .collect();
+        let mut a = dirs.clone();
+        a.sort_by(f64::total_cmp);
+        let gaps = [a[1] - a[0], a[2] - a[1], 360.0 + a[0] - a[2]];
+        for g in gaps {
+            assert!((g - 120.0).abs() < 1e-6, "angles {dirs:?}");
+        }
+    }
+
+    #[test]
+    fn spread_moves_fingers_1_and_2_symmetrically() {
+        let hand = barrett_bh8();
+        let s = hand.open_state(deg(37.0));
+        let t1 = tip(&hand, 0, &s);
+        let t2 = tip(&hand, 1, &s);
+        assert!((t1.x + t2.x).abs() < 1e-9 && (t1.y - t2.y).abs() < 1e-9 && (t1.z - t2.z).abs() < 1e-9);
+    }
+
+    #[test]
+    fn closing_moves_the_fingertips_toward_the_approach_direction() {
+        let hand = barrett_bh8();
+        let open = hand.open_state(0.0);
+        let mut closed = open.clone();
+        for f in 0..3 {
+            closed.proximal[f] = deg(60.0);
+            closed.distal[f] = deg(20.0);
+        }
+        for f in 0..3 {
+            assert!(tip(&hand, f, &closed).z > tip(&hand, f, &open).z + 40.0);
+            assert!(tip(&hand, f, &closed).y.abs() < tip(&hand, f, &open).y.abs());
+        }
+    }
+
+    #[test]
+    fn link_boxes_match_the_facts_sheet_sizes() {
+        let hand = barrett_bh8();
+        let size = |l: &Link| {
+            let mut lo = Vector3::repeat(f64::INFINITY);
+            let mut hi = -lo;
+            for v in l.vertices() {
+                lo = lo.inf(&v.coords);
+                hi = hi.sup(&v.coords);
+            }
+            (hi - lo) / 1e-3
+        };
+        let p = size(&hand.palm);
+        assert!((p.x - 89.0).abs() < 0.1 && (p.y - 108.9).abs() < 0.1 && (p.z - 95.7).abs() < 0.1, "{p:?}");
+        let l2 = size(&hand.fingers[0].proximal_link);
+        assert!((l2.x - 91.7).abs() < 0.2 && (l2.y - 26.75).abs() < 0.1 && (l2.z - 18.8).abs() < 0.1, "{l2:?}");
+        let l3 = size(&hand.fingers[0].distal_link);
+        assert!((l3.x - 67.5).abs() < 0.1 && (l3.y - 19.8).abs() < 0.1 && (l3.z - 23.0).abs() < 0.1, "{l3:?}");
+    }
+}
