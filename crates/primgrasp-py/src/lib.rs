@@ -1,1 +1,399 @@
+//! `primgrasp._core`: thin PyO3 bindings over primgrasp-core.
+//!
+//! numpy arrays in, plain Python dicts, lists and numpy arrays out. Python validates scene files
+//! and builds the arguments; this module only converts and calls the core. The GIL is released
+//! while a plan runs: the plan runs on a worker thread and the calling thread wakes every few
+//! milliseconds, with the GIL, to report progress and to notice Ctrl-C.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use primgrasp_core::hand::{barrett_bh8, Hand, HandState};
+use primgrasp_core::material::FrictionTable;
+use primgrasp_core::math::{pose_from_wxyz, pose_to_wxyz, Pose, Pt3, Vec3};
+use primgrasp_core::object::GraspObject;
+use primgrasp_core::plan::{self as core_plan, PlanOptions, PlanResult, Scene};
+use primgrasp_core::primitives::sampling::{Density, SamplingParams};
+use primgrasp_core::primitives::{Candidate, Primitive, PrimitiveShape};
+use primgrasp_core::quality::{epsilon_l1, grasp_wrenches as core_grasp_wrenches, ContactPoint, WrenchParams};
+use primgrasp_core::simulate::GraspState;
+
+/// A primitive as Python passes it: (type, dimensions, position, wxyz).
+type PrimitiveArg = (String, Vec<f64>, [f64; 3], [f64; 4]);
+/// Sampling parameters as Python passes them: (planes, divisions, rotations, flips, box planes).
+type SamplingArg = (u32, u32, u32, u32, Option<[u32; 3]>);
+
+fn value_error(msg: impl Into<String>) -> PyErr {
+    PyValueError::new_err(msg.into())
+}
+
+fn primitive_from_arg(i: usize, (kind, dims, position, wxyz): &PrimitiveArg) -> PyResult<Primitive> {
+    let need = |n: usize| -> PyResult<()> {
+        if dims.len() == n {
+            Ok(())
+        } else {
+            Err(value_error(format!("primitives[{i}]: a {kind} takes {n} dimensions, got {}", dims.len())))
+        }
+    };
+    let shape = match kind.as_str() {
+        "box" => {
+            need(3)?;
+            PrimitiveShape::Box { size: [dims[0], dims[1], dims[2]] }
+        }
+        "sphere" => {
+            need(1)?;
+            PrimitiveShape::Sphere { radius: dims[0] }
+        }
+        "cylinder" => {
+            need(2)?;
+            PrimitiveShape::Cylinder { radius: dims[0], height: dims[1] }
+        }
+        "cone" => {
+            need(2)?;
+            PrimitiveShape::Cone { radius: dims[0], height: dims[1] }
+        }
+        other => return Err(value_error(format!("primitives[{i}].type: expected box, sphere, cylinder or cone, got {other:?}"))),
+    };
+    if let Some(d) = dims.iter().find(|d| !(d.is_finite() && **d > 0.0)) {
+        return Err(value_error(format!("primitives[{i}]: dimensions must be finite and > 0, got {d}")));
+    }
+    Ok(Primitive { shape, pose: pose_from_wxyz(*position, *wxyz) })
+}
+
+fn density_from(name: &str) -> PyResult<Density> {
+    Density::from_name(name).ok_or_else(|| value_error(format!("density: expected coarse, default or fine, got {name:?}")))
+}
+
+fn overrides_from(overrides: Vec<Option<SamplingArg>>) -> Vec<Option<SamplingParams>> {
+    overrides
+        .into_iter()
+        .map(|o| {
+            o.map(|(p, d, r, f, b)| {
+                let s = SamplingParams::new(p, d, r, f);
+                match b {
+                    Some(b) => s.with_box_planes(b),
+                    None => s,
+                }
+            })
+        })
+        .collect()
+}
+
+fn pose_dict<'py>(py: Python<'py>, pose: &Pose) -> PyResult<Bound<'py, PyDict>> {
+    let (p, q) = pose_to_wxyz(pose);
+    let d = PyDict::new(py);
+    d.set_item("position", p.to_vec())?;
+    d.set_item("wxyz", q.to_vec())?;
+    Ok(d)
+}
+
+fn v3(v: &Vec3) -> Vec<f64> {
+    vec![v.x, v.y, v.z]
+}
+
+fn candidate_dict<'py>(py: Python<'py>, c: &Candidate) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("primitive", c.primitive)?;
+    d.set_item("preshape", c.preshape.name())?;
+    let start = PyDict::new(py);
+    start.set_item("position", v3(&c.position.coords))?;
+    start.set_item("approach", v3(&c.approach))?;
+    start.set_item("thumb", v3(&c.thumb))?;
+    d.set_item("start", start)?;
+    Ok(d)
+}
+
+fn link_poses_dict<'py>(py: Python<'py>, hand: &Hand, palm: &Pose, joints: &HandState) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (id, local) in hand.link_poses(joints) {
+        d.set_item(hand.link_name(id), pose_dict(py, &(palm * local))?)?;
+    }
+    Ok(d)
+}
+
+fn grasp_dict<'py>(py: Python<'py>, hand: &Hand, g: &GraspState) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("quality", g.quality)?;
+    d.set_item("pose", pose_dict(py, &g.palm_pose)?)?;
+    let joints = PyDict::new(py);
+    for (name, value) in hand.joint_values(&g.joints) {
+        joints.set_item(name, value)?;
+    }
+    d.set_item("joints", joints)?;
+    let contacts = PyList::empty(py);
+    for c in &g.contacts {
+        let cd = PyDict::new(py);
+        cd.set_item("link", hand.link_name(c.link))?;
+        cd.set_item(
+            "body",
+            match c.body {
+                primgrasp_core::collision::BodyKind::Object => "object".to_owned(),
+                primgrasp_core::collision::BodyKind::Obstacle(i) => format!("obstacle{i}"),
+            },
+        )?;
+        cd.set_item("point", v3(&c.point.coords))?;
+        cd.set_item("normal", v3(&c.normal))?;
+        cd.set_item("friction", c.friction)?;
+        contacts.append(cd)?;
+    }
+    d.set_item("contacts", contacts)?;
+    d.set_item("link_poses", link_poses_dict(py, hand, &g.palm_pose, &g.joints)?)?;
+    Ok(d)
+}
+
+fn result_dict<'py>(py: Python<'py>, hand: &Hand, r: &PlanResult) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    let cands = PyList::empty(py);
+    for (c, t) in r.candidates.iter().zip(&r.trials) {
+        let d = candidate_dict(py, c)?;
+        d.set_item("outcome", t.outcome.name())?;
+        d.set_item("backoff_steps", t.backoff_steps)?;
+        d.set_item("approach_distance", t.approach_distance)?;
+        match &t.grasp {
+            Some(g) => d.set_item("grasp", grasp_dict(py, hand, g)?)?,
+            None => d.set_item("grasp", py.None())?,
+        }
+        cands.append(d)?;
+    }
+    out.set_item("candidates", cands)?;
+    out.set_item("ranking", r.ranking.clone())?;
+    let s = PyDict::new(py);
+    s.set_item("tested", r.summary.tested)?;
+    s.set_item("force_closure", r.summary.force_closure)?;
+    s.set_item("seconds", r.summary.seconds)?;
+    let outcomes = PyDict::new(py);
+    for (o, n) in &r.summary.outcomes {
+        outcomes.set_item(o.name(), n)?;
+    }
+    s.set_item("outcomes", outcomes)?;
+    out.set_item("summary", s)?;
+    Ok(out)
+}
+
+fn build_hand(link_materials: Vec<(String, String)>) -> PyResult<Hand> {
+    let mut hand = barrett_bh8();
+    for (link, material) in link_materials {
+        if link == "*" {
+            hand.set_material(&material);
+            continue;
+        }
+        let names = hand.link_names().join(", ");
+        let l = hand.link_by_name_mut(&link).ok_or_else(|| value_error(format!("hand.materials: no link {link:?}; links: {names}")))?;
+        l.material = material;
+    }
+    Ok(hand)
+}
+
+fn vertices_from(a: &PyReadonlyArray2<f64>, what: &str) -> PyResult<Vec<Pt3>> {
+    let a = a.as_array();
+    if a.ncols() != 3 {
+        return Err(value_error(format!("{what}: expected shape (n, 3), got {:?}", a.shape())));
+    }
+    Ok(a.rows().into_iter().map(|r| Pt3::new(r[0], r[1], r[2])).collect())
+}
+
+/// Plan grasps of one object with the Barrett hand. Returns a dict with `candidates`
+/// (each with its start, outcome, back-off steps and grasp), `ranking` (indices of the
+/// force-closure candidates, best first) and `summary`.
+#[pyfunction]
+#[pyo3(signature = (vertices, triangles, primitives, material, mass, cog, *, density="default", overrides=vec![], threads=0, friction_edges=8, link_materials=vec![], friction_pairs=vec![], progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn plan<'py>(
+    py: Python<'py>,
+    vertices: PyReadonlyArray2<'py, f64>,
+    triangles: PyReadonlyArray2<'py, i64>,
+    primitives: Vec<PrimitiveArg>,
+    material: String,
+    mass: f64,
+    cog: [f64; 3],
+    density: &str,
+    overrides: Vec<Option<SamplingArg>>,
+    threads: usize,
+    friction_edges: usize,
+    link_materials: Vec<(String, String)>,
+    friction_pairs: Vec<(String, String, f64)>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let verts = vertices_from(&vertices, "vertices")?;
+    let tris = triangles.as_array();
+    if tris.ncols() != 3 {
+        return Err(value_error(format!("triangles: expected shape (m, 3), got {:?}", tris.shape())));
+    }
+    let mut faces = Vec::with_capacity(tris.nrows());
+    for r in tris.rows() {
+        if r.iter().any(|&i| i < 0 || i >= verts.len() as i64) {
+            return Err(value_error(format!("triangles: index out of range 0..{} in {:?}", verts.len(), r.to_vec())));
+        }
+        faces.push([r[0] as u32, r[1] as u32, r[2] as u32]);
+    }
+    let prims = primitives.iter().enumerate().map(|(i, p)| primitive_from_arg(i, p)).collect::<PyResult<Vec<_>>>()?;
+    let object = GraspObject::new("object", verts, faces, prims, &material, mass, Pt3::new(cog[0], cog[1], cog[2]))
+        .map_err(|e| value_error(e.to_string()))?;
+    let mut friction = FrictionTable::default();
+    for (a, b, mu) in friction_pairs {
+        if !(mu.is_finite() && mu >= 0.0) {
+            return Err(value_error(format!("friction ({a}, {b}): must be finite and >= 0, got {mu}")));
+        }
+        friction.set(&a, &b, mu);
+    }
+    let scene = Arc::new(Scene { hand: build_hand(link_materials)?, object, friction });
+    let options = PlanOptions { density: density_from(density)?, sampling_overrides: overrides_from(overrides), threads, friction_edges, ..Default::default() };
+    let total = core_plan::candidates(&scene, &options).map_err(|e| value_error(e.to_string()))?.len();
+    let counter = Arc::new(AtomicUsize::new(0));
+    let worker = {
+        let (scene, counter, options) = (scene.clone(), counter.clone(), options.clone());
+        std::thread::spawn(move || core_plan::plan(&scene, &options, &counter))
+    };
+    let mut reported = usize::MAX;
+    while !worker.is_finished() {
+        py.detach(|| std::thread::sleep(Duration::from_millis(20)));
+        py.check_signals()?;
+        let done = counter.load(Ordering::Relaxed);
+        if let (Some(cb), true) = (&progress, done != reported) {
+            cb.call1(py, (done, total))?;
+            reported = done;
+        }
+    }
+    let result = worker.join().map_err(|_| PyRuntimeError::new_err("the planner thread panicked"))?.map_err(|e| value_error(e.to_string()))?;
+    if let Some(cb) = &progress {
+        cb.call1(py, (total, total))?;
+    }
+    result_dict(py, &scene.hand, &result)
+}
+
+/// The grasp candidates the rules generate for `primitives` at `density` (paper section 4).
+#[pyfunction]
+#[pyo3(signature = (primitives, *, density="default", overrides=vec![]))]
+fn generate_candidates<'py>(py: Python<'py>, primitives: Vec<PrimitiveArg>, density: &str, overrides: Vec<Option<SamplingArg>>) -> PyResult<Bound<'py, PyList>> {
+    let prims = primitives.iter().enumerate().map(|(i, p)| primitive_from_arg(i, p)).collect::<PyResult<Vec<_>>>()?;
+    let mut ov = overrides_from(overrides);
+    if ov.is_empty() {
+        ov = vec![None; prims.len()];
+    }
+    if ov.len() != prims.len() {
+        return Err(value_error(format!("overrides: expected {} entries, got {}", prims.len(), ov.len())));
+    }
+    let cands = primgrasp_core::primitives::rules::generate_all(&prims, density_from(density)?, &ov).map_err(|e| value_error(e.to_string()))?;
+    let out = PyList::empty(py);
+    for c in &cands {
+        out.append(candidate_dict(py, c)?)?;
+    }
+    Ok(out)
+}
+
+/// The automatic sampling parameters of one primitive: a dict with `planes`, `divisions`,
+/// `rotations`, `flips` and `box_planes`.
+#[pyfunction]
+#[pyo3(signature = (primitive, *, density="default"))]
+fn automatic_sampling<'py>(py: Python<'py>, primitive: PrimitiveArg, density: &str) -> PyResult<Bound<'py, PyDict>> {
+    let p = primitive_from_arg(0, &primitive)?;
+    let s = SamplingParams::automatic(&p.shape, density_from(density)?);
+    let d = PyDict::new(py);
+    d.set_item("planes", s.planes)?;
+    d.set_item("divisions", s.divisions)?;
+    d.set_item("rotations", s.rotations)?;
+    d.set_item("flips", s.flips)?;
+    d.set_item("box_planes", s.box_planes.map(|b| b.to_vec()))?;
+    Ok(d)
+}
+
+/// Contact wrenches (n * edges, 6) of contacts at `points` (n, 3) with inward unit `normals`
+/// (n, 3) and `friction` (n,), torques about `center` (3,) divided by `max_radius` (m).
+#[pyfunction]
+#[pyo3(signature = (points, normals, friction, center, max_radius, edges=8))]
+fn grasp_wrenches<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    normals: PyReadonlyArray2<'py, f64>,
+    friction: PyReadonlyArray1<'py, f64>,
+    center: [f64; 3],
+    max_radius: f64,
+    edges: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = vertices_from(&points, "points")?;
+    let n = vertices_from(&normals, "normals")?;
+    let mu = friction.as_array();
+    if n.len() != p.len() || mu.len() != p.len() {
+        return Err(value_error(format!("points, normals and friction need the same length, got {}, {}, {}", p.len(), n.len(), mu.len())));
+    }
+    if !(max_radius.is_finite() && max_radius > 0.0) {
+        return Err(value_error(format!("max_radius: must be finite and > 0, got {max_radius}")));
+    }
+    if edges < 3 {
+        return Err(value_error(format!("edges: must be >= 3, got {edges}")));
+    }
+    let contacts: Vec<ContactPoint> = (0..p.len()).map(|i| ContactPoint::new(p[i], n[i].coords.normalize(), mu[i])).collect();
+    let params = WrenchParams::new(Pt3::new(center[0], center[1], center[2]), max_radius).with_edges(edges);
+    let w = core_grasp_wrenches(&contacts, &params);
+    let rows: Vec<Vec<f64>> = w.iter().map(|w| w.iter().copied().collect()).collect();
+    PyArray2::from_vec2(py, &rows).map_err(|e| value_error(e.to_string()))
+}
+
+/// Ferrari-Canny epsilon (L1) of a wrench set (n, 6) and the weakest direction (6,) or None.
+#[pyfunction]
+fn epsilon(wrenches: PyReadonlyArray2<'_, f64>) -> PyResult<(f64, Option<Vec<f64>>)> {
+    let a = wrenches.as_array();
+    if a.ncols() != 6 {
+        return Err(value_error(format!("wrenches: expected shape (n, 6), got {:?}", a.shape())));
+    }
+    let w: Vec<_> = a.rows().into_iter().map(|r| primgrasp_core::quality::Wrench::from_iterator(r.iter().copied())).collect();
+    if w.iter().any(|w| !w.iter().all(|x| x.is_finite())) {
+        return Err(value_error("wrenches: every entry must be finite"));
+    }
+    let r = epsilon_l1(&w);
+    Ok((r.epsilon, r.weakest_direction.map(|d| d.iter().copied().collect())))
+}
+
+/// The Barrett hand's geometry: for each link, its convex pieces as vertex lists (link frame, m),
+/// plus the joint names and the preshape spreads.
+#[pyfunction]
+fn hand_geometry(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let hand = barrett_bh8();
+    let links = PyDict::new(py);
+    for (id, _) in hand.link_poses(&hand.open_state(0.0)) {
+        let l = hand.link(id);
+        let pieces = PyList::empty(py);
+        for p in &l.pieces {
+            pieces.append(p.vertices.iter().map(|v| v3(&v.coords)).collect::<Vec<_>>())?;
+        }
+        links.set_item(&l.name, pieces)?;
+    }
+    let d = PyDict::new(py);
+    d.set_item("name", &hand.name)?;
+    d.set_item("links", links)?;
+    d.set_item("joints", hand.joint_values(&hand.open_state(0.0)).into_iter().map(|(n, _)| n).collect::<Vec<_>>())?;
+    Ok(d)
+}
+
+/// Link poses of the Barrett hand at palm pose (`position`, `wxyz`) and `joints`
+/// (name -> rad; missing joints are 0).
+#[pyfunction]
+fn hand_link_poses<'py>(py: Python<'py>, position: [f64; 3], wxyz: [f64; 4], joints: std::collections::HashMap<String, f64>) -> PyResult<Bound<'py, PyDict>> {
+    let hand = barrett_bh8();
+    let mut st = hand.open_state(joints.get("spread").copied().unwrap_or(0.0));
+    for (f, finger) in hand.fingers.iter().enumerate() {
+        st.proximal[f] = joints.get(&format!("{}.proximal", finger.name)).copied().unwrap_or(0.0);
+        st.distal[f] = joints.get(&format!("{}.distal", finger.name)).copied().unwrap_or(0.0);
+    }
+    link_poses_dict(py, &hand, &pose_from_wxyz(position, wxyz), &st)
+}
+
+/// The compiled core of primgrasp.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
+    m.add_function(wrap_pyfunction!(generate_candidates, m)?)?;
+    m.add_function(wrap_pyfunction!(automatic_sampling, m)?)?;
+    m.add_function(wrap_pyfunction!(grasp_wrenches, m)?)?;
+    m.add_function(wrap_pyfunction!(epsilon, m)?)?;
+    m.add_function(wrap_pyfunction!(hand_geometry, m)?)?;
+    m.add_function(wrap_pyfunction!(hand_link_poses, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,56 @@
+"""primgrasp: fast, explainable grasp planning with shape primitives.
+
+A modern implementation of Miller, Knoop, Christensen and Allen, "Automatic Grasp Planning
+Using Shape Primitives" (ICRA 2003): primitives generate candidate grasps, each is simulated
+with a Barrett hand on the real mesh and scored by the Ferrari-Canny epsilon quality.
+Units are SI (metres, radians, kilograms); quaternions are (w, x, y, z).
+"""
+
+from primgrasp import quality
+from primgrasp._core import __version__
+from primgrasp.api import generate_candidates, plan
+from primgrasp.results import (
+    SCHEMA_VERSION,
+    CandidateResult,
+    Contact,
+    Grasp,
+    PlanResult,
+    PlanSummary,
+    ResultsError,
+    load_results,
+)
+from primgrasp.scene import (
+    GraspObject,
+    Primitive,
+    Sampling,
+    Scene,
+    SceneError,
+    example_scene,
+    load_mesh,
+    load_scene,
+    scene_from_dict,
+)
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "CandidateResult",
+    "Contact",
+    "Grasp",
+    "GraspObject",
+    "PlanResult",
+    "PlanSummary",
+    "Primitive",
+    "ResultsError",
+    "Sampling",
+    "Scene",
+    "SceneError",
+    "__version__",
+    "example_scene",
+    "generate_candidates",
+    "load_mesh",
+    "load_results",
+    "load_scene",
+    "plan",
+    "quality",
+    "scene_from_dict",
+]

@@ -1,0 +1,414 @@
+"""Scenes: the object (mesh, primitives, material, mass, CoG), the hand and the friction table.
+
+A scene is read from a YAML file (schema in README.md, "Scene files") or built in code, and
+validated at construction: every error names the file, the field and what was expected, e.g.
+``scene.yaml: object.primitives[2].radius: must be > 0, got -0.01``.
+
+Units are SI: metres, kilograms, radians. Poses are a position (3,) in metres and a unit
+quaternion (w, x, y, z). Primitive frames: a box is centred with full extents ``size``; a
+cylinder and a cone have their axis along local +z, centred, spanning z in [-h/2, h/2], the
+cone's base (radius) at z = -h/2; a sphere is centred.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import trimesh
+import yaml
+
+from primgrasp.typed import DENSITIES, PRIMITIVE_TYPES
+
+SCENE_SCHEMA_VERSION = 1
+HAND_LINKS: tuple[str, ...] = (
+    "palm",
+    "finger1.knuckle",
+    "finger1.proximal",
+    "finger1.distal",
+    "finger2.knuckle",
+    "finger2.proximal",
+    "finger2.distal",
+    "thumb.proximal",
+    "thumb.distal",
+)
+
+
+class SceneError(ValueError):
+    """A scene file or scene value that is not valid; the message names the field."""
+
+
+@dataclass(frozen=True)
+class Sampling:
+    """The paper's four sampling parameters for one primitive (section 4).
+
+    ``planes`` (odd), ``divisions`` (even), ``rotations`` (> 0, not a multiple of 3 where the
+    spherical preshape is used), ``flips`` (180-degree rotations: 1 or 2); ``box_planes`` gives
+    a box's planes per edge direction (x, y, z), each odd.
+    """
+
+    planes: int = 1
+    divisions: int = 8
+    rotations: int = 4
+    flips: int = 1
+    box_planes: tuple[int, int, int] | None = None
+
+
+@dataclass(frozen=True)
+class Primitive:
+    """A shape primitive in the object frame.
+
+    ``dims`` are (x, y, z) full extents for a box, (r,) for a sphere, (r, h) for a cylinder or a
+    cone, in metres. ``position`` (3,) m and ``wxyz`` (4,) place the primitive's frame.
+    """
+
+    type: str
+    dims: tuple[float, ...]
+    position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    wxyz: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+    sampling: Sampling | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scene-file form of this primitive."""
+        d: dict[str, Any] = {"type": self.type}
+        if self.type == "box":
+            d["size"] = list(self.dims)
+        elif self.type == "sphere":
+            d["radius"] = self.dims[0]
+        else:
+            d["radius"], d["height"] = self.dims
+        d["pose"] = {"position": list(self.position), "wxyz": list(self.wxyz)}
+        if self.sampling is not None:
+            s = self.sampling
+            d["sampling"] = {
+                "planes": s.planes,
+                "divisions": s.divisions,
+                "rotations": s.rotations,
+                "flips": s.flips,
+            }
+            if s.box_planes is not None:
+                d["sampling"]["box_planes"] = list(s.box_planes)
+        return d
+
+
+@dataclass(frozen=True)
+class GraspObject:
+    """The object to grasp, in its own frame (the plan frame).
+
+    ``mesh`` is the real geometry (metres); ``cog`` (3,) the centre of gravity in metres and
+    ``cog_source`` how it was found: ``given``, ``volume`` (uniform solid, watertight mesh) or
+    ``surface`` (area-weighted surface centroid: the fallback for open meshes such as a thin
+    mug shell).
+    """
+
+    name: str
+    mesh: trimesh.Trimesh
+    primitives: tuple[Primitive, ...]
+    material: str
+    mass: float
+    cog: tuple[float, float, float]
+    cog_source: str = "given"
+    mesh_source: str = "<memory>"
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Everything a plan reads: object, hand link materials, extra friction pairs.
+
+    ``hand_materials`` maps a link name (see ``HAND_LINKS``) or ``"*"`` (every link) to a
+    material; ``friction`` adds or overrides (material, material, mu) pairs of the default table.
+    """
+
+    object: GraspObject
+    hand: str = "barrett_bh8"
+    hand_materials: Mapping[str, str] = field(default_factory=lambda: {"*": "plastic"})
+    friction: tuple[tuple[str, str, float], ...] = ()
+    density: str = "default"
+    friction_edges: int = 8
+    source: str = "<memory>"
+
+
+class _Reader:
+    """Field-precise validation of a parsed scene document."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, where: str, msg: str) -> SceneError:
+        return SceneError(f"{self.source}: {where}: {msg}")
+
+    def mapping(self, value: Any, where: str) -> Mapping[str, Any]:
+        if not isinstance(value, Mapping):
+            raise self.fail(where, f"expected a mapping, got {type(value).__name__}")
+        return value
+
+    def number(self, value: Any, where: str, *, positive: bool = False) -> float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.fail(where, f"expected a number, got {value!r}")
+        v = float(value)
+        if not math.isfinite(v):
+            raise self.fail(where, f"must be finite, got {value!r}")
+        if positive and v <= 0:
+            raise self.fail(where, f"must be > 0, got {value!r}")
+        return v
+
+    def integer(self, value: Any, where: str) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.fail(where, f"expected an integer, got {value!r}")
+        return int(value)
+
+    def vector(self, value: Any, n: int, where: str, *, positive: bool = False) -> tuple[float, ...]:
+        if not isinstance(value, Sequence) or isinstance(value, str) or len(value) != n:
+            raise self.fail(where, f"expected a list of {n} numbers, got {value!r}")
+        return tuple(self.number(v, f"{where}[{i}]", positive=positive) for i, v in enumerate(value))
+
+    def unknown_keys(self, m: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:
+        extra = sorted(set(m) - set(allowed))
+        if extra:
+            raise self.fail(
+                f"{where}.{extra[0]}" if where else extra[0],
+                f"unknown field; expected one of: {', '.join(allowed)}",
+            )
+
+    def pose(self, value: Any, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        if value is None:
+            return (0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0)
+        m = self.mapping(value, where)
+        self.unknown_keys(m, ("position", "wxyz"), where)
+        pos = self.vector(m.get("position", [0, 0, 0]), 3, f"{where}.position")
+        q = self.vector(m.get("wxyz", [1, 0, 0, 0]), 4, f"{where}.wxyz")
+        norm = math.sqrt(sum(c * c for c in q))
+        if abs(norm - 1.0) > 1e-6:
+            raise self.fail(f"{where}.wxyz", f"must be a unit quaternion (w, x, y, z), norm {norm:.6g}")
+        qn = tuple(c / norm for c in q)
+        if qn[0] < 0:
+            qn = tuple(-c for c in qn)
+        return pos, qn
+
+    def sampling(self, value: Any, where: str, ptype: str) -> Sampling:
+        m = self.mapping(value, where)
+        self.unknown_keys(m, ("planes", "divisions", "rotations", "flips", "box_planes"), where)
+        base = Sampling()
+        planes = self.integer(m.get("planes", base.planes), f"{where}.planes")
+        divisions = self.integer(m.get("divisions", base.divisions), f"{where}.divisions")
+        rotations = self.integer(m.get("rotations", base.rotations), f"{where}.rotations")
+        flips = self.integer(m.get("flips", base.flips), f"{where}.flips")
+        if planes < 1 or planes % 2 == 0:
+            raise self.fail(f"{where}.planes", f"must be odd and >= 1, got {planes}")
+        if divisions < 2 or divisions % 2:
+            raise self.fail(f"{where}.divisions", f"must be even and >= 2, got {divisions}")
+        if rotations < 1:
+            raise self.fail(f"{where}.rotations", f"must be >= 1, got {rotations}")
+        if ptype in ("sphere", "cylinder", "cone") and rotations % 3 == 0:
+            raise self.fail(
+                f"{where}.rotations",
+                f"must not be a multiple of 3 (the spherical preshape is 3-fold symmetric), "
+                f"got {rotations}",
+            )
+        if flips not in (1, 2):
+            raise self.fail(f"{where}.flips", f"must be 1 or 2, got {flips}")
+        box_planes = None
+        if "box_planes" in m:
+            raw = m["box_planes"]
+            if not isinstance(raw, Sequence) or isinstance(raw, str) or len(raw) != 3:
+                raise self.fail(f"{where}.box_planes", f"expected 3 odd integers, got {raw!r}")
+            bp = tuple(self.integer(v, f"{where}.box_planes[{i}]") for i, v in enumerate(raw))
+            for i, v in enumerate(bp):
+                if v < 1 or v % 2 == 0:
+                    raise self.fail(f"{where}.box_planes[{i}]", f"must be odd and >= 1, got {v}")
+            box_planes = (bp[0], bp[1], bp[2])
+        return Sampling(planes, divisions, rotations, flips, box_planes)
+
+    def primitive(self, value: Any, where: str) -> Primitive:
+        m = self.mapping(value, where)
+        ptype = m.get("type")
+        if ptype not in PRIMITIVE_TYPES:
+            raise self.fail(f"{where}.type", f"expected one of {', '.join(PRIMITIVE_TYPES)}, got {ptype!r}")
+        dims_fields = {"box": ("size",), "sphere": ("radius",)}.get(ptype, ("radius", "height"))
+        self.unknown_keys(m, ("type", *dims_fields, "pose", "sampling"), where)
+        for f in dims_fields:
+            if f not in m:
+                raise self.fail(f"{where}.{f}", f"required for a {ptype}")
+        if ptype == "box":
+            dims = self.vector(m["size"], 3, f"{where}.size", positive=True)
+        else:
+            dims = tuple(self.number(m[f], f"{where}.{f}", positive=True) for f in dims_fields)
+        pos, q = self.pose(m.get("pose"), f"{where}.pose")
+        sampling = self.sampling(m["sampling"], f"{where}.sampling", ptype) if "sampling" in m else None
+        return Primitive(ptype, dims, pos, q, sampling)  # type: ignore[arg-type]
+
+
+def mass_properties(
+    mesh: trimesh.Trimesh, cog: Sequence[float] | None
+) -> tuple[tuple[float, float, float], str]:
+    """The centre of gravity (m) and where it came from: given, the uniform solid (watertight
+    mesh with positive volume) or the area-weighted surface centroid (open meshes)."""
+    if cog is not None:
+        c = tuple(float(v) for v in cog)
+        return (c[0], c[1], c[2]), "given"
+    if mesh.is_watertight and mesh.volume > 0:
+        c = mesh.center_mass
+        return (float(c[0]), float(c[1]), float(c[2])), "volume"
+    areas = mesh.area_faces
+    centroid = (mesh.triangles_center * areas[:, None]).sum(axis=0) / areas.sum()
+    return (float(centroid[0]), float(centroid[1]), float(centroid[2])), "surface"
+
+
+def load_mesh(path: str | Path, *, scale: float = 1.0, source: str = "") -> trimesh.Trimesh:
+    """Load a triangle mesh (OBJ, STL, PLY, OFF, GLB, ... through trimesh), scaled to metres.
+
+    Raises SceneError naming the file and the reason when it cannot be read or has no triangles.
+    """
+    p = Path(path)
+    prefix = f"{source}: " if source else ""
+    if not p.is_file():
+        raise SceneError(f"{prefix}{p}: mesh file not found")
+    try:
+        mesh = trimesh.load(p, force="mesh", process=True)
+    except Exception as e:  # trimesh raises many types; report them all with the file
+        raise SceneError(f"{prefix}{p}: cannot load mesh: {e}") from e
+    if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
+        raise SceneError(f"{prefix}{p}: cannot load mesh: no triangles found")
+    if scale != 1.0:
+        mesh.apply_scale(scale)
+    return mesh
+
+
+def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None = None) -> Scene:
+    """Validate a parsed scene document (the YAML schema) and build the Scene."""
+    r = _Reader(source)
+    top = r.mapping(doc, "scene")
+    r.unknown_keys(top, ("schema_version", "object", "hand", "friction", "planner"), "")
+    version = top.get("schema_version", SCENE_SCHEMA_VERSION)
+    if version != SCENE_SCHEMA_VERSION:
+        raise r.fail("schema_version", f"expected {SCENE_SCHEMA_VERSION}, got {version!r}")
+    if "object" not in top:
+        raise r.fail("object", "required")
+    o = r.mapping(top["object"], "object")
+    r.unknown_keys(
+        o,
+        ("name", "mesh", "example", "scale", "material", "mass", "density", "cog", "primitives"),
+        "object",
+    )
+    base = base_dir or Path.cwd()
+    example = None
+    if ("mesh" in o) == ("example" in o):
+        raise r.fail("object", "give exactly one of 'mesh' (a file) or 'example' (a built-in object)")
+    if "example" in o:
+        from primgrasp.examples import EXAMPLES, example_object
+
+        if o["example"] not in EXAMPLES:
+            raise r.fail("object.example", f"expected one of {', '.join(EXAMPLES)}, got {o['example']!r}")
+        example = example_object(o["example"])
+        mesh = example.mesh.copy()
+        mesh_source = f"example:{o['example']}"
+    else:
+        scale = r.number(o.get("scale", 1.0), "object.scale", positive=True)
+        if not isinstance(o["mesh"], str):
+            raise r.fail("object.mesh", f"expected a file path, got {o['mesh']!r}")
+        mesh_path = (base / o["mesh"]).resolve()
+        mesh = load_mesh(mesh_path, scale=scale, source=f"{source}: object.mesh")
+        mesh_source = str(mesh_path)
+    name = o.get("name", example.name if example else Path(str(o.get("mesh", "object"))).stem)
+    if not isinstance(name, str):
+        raise r.fail("object.name", f"expected a string, got {name!r}")
+    material = o.get("material", example.material if example else None)
+    if not isinstance(material, str) or not material:
+        raise r.fail("object.material", f"expected a material name such as glass or plastic, got {material!r}")
+    if "primitives" in o:
+        raw = o["primitives"]
+        if not isinstance(raw, Sequence) or isinstance(raw, str):
+            raise r.fail("object.primitives", "expected a list of primitives")
+        prims = tuple(r.primitive(p, f"object.primitives[{i}]") for i, p in enumerate(raw))
+    elif example is not None:
+        prims = tuple(r.primitive(p, f"example.primitives[{i}]") for i, p in enumerate(example.primitives))
+    else:
+        raise r.fail("object.primitives", "required: the primitive model (a list of box, sphere, cylinder, cone)")
+    if not prims:
+        raise r.fail("object.primitives", "needs at least one primitive")
+    cog = r.vector(o["cog"], 3, "object.cog") if "cog" in o else None
+    cog_v, cog_source = mass_properties(mesh, cog)
+    if "mass" in o:
+        mass = r.number(o["mass"], "object.mass", positive=True)
+    elif example is not None:
+        mass = example.mass
+    else:
+        dens = r.number(o.get("density", 1000.0), "object.density", positive=True)
+        if not (mesh.is_watertight and mesh.volume > 0):
+            raise r.fail("object.mass", "required: the mesh is not watertight, so its volume (and mass) is unknown")
+        mass = float(mesh.volume * dens)
+    obj = GraspObject(name, mesh, prims, material, mass, cog_v, cog_source, mesh_source)
+
+    h = r.mapping(top.get("hand", {}) or {}, "hand")
+    r.unknown_keys(h, ("name", "material", "materials"), "hand")
+    hand_name = h.get("name", "barrett_bh8")
+    if hand_name != "barrett_bh8":
+        raise r.fail("hand.name", f"expected barrett_bh8 (the only built-in hand), got {hand_name!r}")
+    mats: dict[str, str] = {"*": h.get("material", "plastic")}
+    if not isinstance(mats["*"], str):
+        raise r.fail("hand.material", f"expected a material name, got {mats['*']!r}")
+    for link, m in r.mapping(h.get("materials", {}) or {}, "hand.materials").items():
+        if link not in HAND_LINKS:
+            raise r.fail(f"hand.materials.{link}", f"unknown link; expected one of {', '.join(HAND_LINKS)}")
+        if not isinstance(m, str):
+            raise r.fail(f"hand.materials.{link}", f"expected a material name, got {m!r}")
+        mats[link] = m
+
+    pairs: list[tuple[str, str, float]] = []
+    raw_f = top.get("friction", []) or []
+    if not isinstance(raw_f, Sequence) or isinstance(raw_f, str):
+        raise r.fail("friction", "expected a list of [material, material, mu]")
+    for i, item in enumerate(raw_f):
+        if not isinstance(item, Sequence) or isinstance(item, str) or len(item) != 3:
+            raise r.fail(f"friction[{i}]", f"expected [material, material, mu], got {item!r}")
+        a, b, mu = item
+        if not isinstance(a, str) or not isinstance(b, str):
+            raise r.fail(f"friction[{i}]", f"material names must be strings, got {a!r}, {b!r}")
+        mu_v = r.number(mu, f"friction[{i}][2]")
+        if mu_v < 0:
+            raise r.fail(f"friction[{i}][2]", f"must be >= 0, got {mu!r}")
+        pairs.append((a, b, mu_v))
+
+    p = r.mapping(top.get("planner", {}) or {}, "planner")
+    r.unknown_keys(p, ("density", "friction_edges"), "planner")
+    density = p.get("density", "default")
+    if density not in DENSITIES:
+        raise r.fail("planner.density", f"expected one of {', '.join(DENSITIES)}, got {density!r}")
+    edges = r.integer(p.get("friction_edges", 8), "planner.friction_edges")
+    if edges < 3:
+        raise r.fail("planner.friction_edges", f"must be >= 3, got {edges}")
+    return Scene(obj, "barrett_bh8", mats, tuple(pairs), density, edges, source)
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read and validate a YAML scene file; mesh paths are relative to the file."""
+    p = Path(path)
+    if not p.is_file():
+        raise SceneError(f"{p}: scene file not found")
+    try:
+        doc = yaml.safe_load(p.read_text())
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "?"
+        raise SceneError(f"{p}: {where}: not valid YAML: {getattr(e, 'problem', e)}") from e
+    return scene_from_dict(doc, source=str(p), base_dir=p.parent)
+
+
+def example_scene(name: str) -> Scene:
+    """The scene of a built-in example object (``mug``, ``phone``, ``flask``, ``airplane``)."""
+    from primgrasp.examples import EXAMPLES
+
+    if name not in EXAMPLES:
+        raise SceneError(f"--example: expected one of {', '.join(EXAMPLES)}, got {name!r}")
+    return scene_from_dict({"object": {"example": name}}, source=f"example:{name}")
+
+
+def object_arrays(obj: GraspObject) -> tuple[np.ndarray, np.ndarray]:
+    """The mesh as float64 vertices (n, 3) in metres and int64 triangles (m, 3)."""
+    v = np.ascontiguousarray(obj.mesh.vertices, dtype=np.float64)
+    f = np.ascontiguousarray(obj.mesh.faces, dtype=np.int64)
+    return v, f
