@@ -15,6 +15,13 @@ from numpy.typing import ArrayLike
 from primgrasp import _core
 
 
+def _wrench_array(wrenches: ArrayLike) -> np.ndarray:
+    w = np.ascontiguousarray(wrenches, dtype=np.float64)
+    if w.ndim != 2 or w.shape[1] != 6:
+        raise ValueError(f"wrenches: expected shape (n, 6), got {w.shape}")
+    return w
+
+
 def grasp_wrenches(
     points: ArrayLike,
     normals: ArrayLike,
@@ -36,14 +43,14 @@ def grasp_wrenches(
 def epsilon(wrenches: ArrayLike) -> float:
     """Ferrari-Canny epsilon of a wrench set (n, 6): the distance from the origin to the nearest
     facet of its convex hull, 0 when the origin is not strictly inside (no force closure)."""
-    w = np.ascontiguousarray(wrenches, dtype=np.float64).reshape(-1, 6)
+    w = _wrench_array(wrenches)
     return _core.epsilon(w)[0]
 
 
 def weakest_wrench(wrenches: ArrayLike) -> np.ndarray | None:
     """The unit direction (6,) of the hull facet nearest the origin (the hardest wrench to
     resist), or None without force closure."""
-    w = np.ascontiguousarray(wrenches, dtype=np.float64).reshape(-1, 6)
+    w = _wrench_array(wrenches)
     d = _core.epsilon(w)[1]
     return None if d is None else np.asarray(d)
 

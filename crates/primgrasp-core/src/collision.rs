@@ -35,6 +35,9 @@ pub struct Body {
     pub shape: SharedShape,
     /// Body frame to plan frame.
     pub pose: Pose,
+    /// A closed, oriented copy of the mesh for inside tests (a link wholly inside a solid body
+    /// touches none of its surface but still collides).
+    pub solid: Option<std::sync::Arc<TriMesh>>,
 }
 
 /// A contact between one piece of a link and a body, in the plan frame.
@@ -58,11 +61,16 @@ pub struct World {
 }
 
 impl World {
-    /// True when any piece of `link` at `pose` overlaps any body.
+    /// True when any piece of `link` at `pose` overlaps any body: crosses its surface, or lies
+    /// wholly inside a solid body.
     pub fn intersects(&self, link: &Link, pose: &Pose) -> bool {
+        use parry3d_f64::query::PointQuery;
         link.pieces.iter().any(|p| {
             let pp = pose * p.local;
-            self.bodies.iter().any(|b| query::intersection_test(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref()).unwrap_or(true))
+            self.bodies.iter().any(|b| {
+                query::intersection_test(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref()).unwrap_or(true)
+                    || b.solid.as_ref().is_some_and(|s| s.contains_point(&b.pose, &(pose * p.vertices[0])))
+            })
         })
     }
 
@@ -149,7 +157,7 @@ impl World {
     }
 }
 
-/// Wrap a triangle mesh as a body at `pose`.
-pub fn mesh_body(kind: BodyKind, mesh: std::sync::Arc<TriMesh>, pose: Pose) -> Body {
-    Body { kind, shape: SharedShape(mesh), pose }
+/// Wrap a triangle mesh (and its solid copy, if closed) as a body at `pose`.
+pub fn mesh_body(kind: BodyKind, mesh: std::sync::Arc<TriMesh>, solid: Option<std::sync::Arc<TriMesh>>, pose: Pose) -> Body {
+    Body { kind, shape: SharedShape(mesh), pose, solid }
 }

@@ -36,6 +36,9 @@ pub struct GraspObject {
     pub cog: Pt3,
     /// Largest distance from the CoG to any mesh vertex (m): the torque scale of the quality.
     pub max_radius: f64,
+    /// The same mesh with oriented pseudo-normals, for inside/outside tests, when the mesh is
+    /// closed and consistently wound (`None` for open meshes, where "inside" is undefined).
+    pub solid: Option<Arc<TriMesh>>,
 }
 
 impl std::fmt::Debug for GraspObject {
@@ -76,12 +79,27 @@ impl GraspObject {
             return Err(ObjectError::Mass(mass));
         }
         let max_radius = vertices.iter().map(|v| (v - cog).norm()).fold(0.0, f64::max);
+        let solid = closed_and_oriented(&triangles)
+            .then(|| TriMesh::with_flags(vertices.clone(), triangles.clone(), TriMeshFlags::HALF_EDGE_TOPOLOGY | TriMeshFlags::ORIENTED).ok())
+            .flatten()
+            .map(Arc::new);
         let mesh = TriMesh::with_flags(vertices, triangles, TriMeshFlags::empty()).map_err(|e| ObjectError::Mesh(e.to_string()))?;
-        Ok(Self { name: name.to_owned(), mesh: Arc::new(mesh), primitives, material: material.to_owned(), mass, cog, max_radius })
+        Ok(Self { name: name.to_owned(), mesh: Arc::new(mesh), primitives, material: material.to_owned(), mass, cog, max_radius, solid })
     }
 
     /// Radius of a sphere about the mesh's bounding-box centre that contains the mesh (m).
     pub fn bounding_radius(&self) -> f64 {
         self.mesh.local_aabb().half_extents().norm()
     }
+}
+
+/// True when every directed edge appears exactly once and its reverse exactly once: the mesh is
+/// closed (watertight by index) and consistently wound.
+pub fn closed_and_oriented(triangles: &[[u32; 3]]) -> bool {
+    let mut edges: Vec<(u32, u32)> = triangles.iter().flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])]).collect();
+    edges.sort_unstable();
+    if edges.windows(2).any(|w| w[0] == w[1]) {
+        return false;
+    }
+    edges.iter().all(|&(a, b)| edges.binary_search(&(b, a)).is_ok())
 }

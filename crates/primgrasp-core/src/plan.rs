@@ -138,7 +138,7 @@ pub fn plan(scene: &Scene, options: &PlanOptions, progress: &AtomicUsize) -> Res
             BodyKind::Obstacle(_) => 0.0,
         }
     };
-    let world = World { bodies: vec![mesh_body(BodyKind::Object, scene.object.mesh.clone(), crate::math::Pose::identity())] };
+    let world = World { bodies: vec![mesh_body(BodyKind::Object, scene.object.mesh.clone(), scene.object.solid.clone(), crate::math::Pose::identity())] };
     let mut sim = options.sim;
     if !sim.max_approach.is_finite() {
         sim.max_approach = START_DISTANCE + 2.0 * scene.object.bounding_radius();

@@ -1,0 +1,187 @@
+"""The ``primgrasp`` command line: a thin map of flags onto the API.
+
+    primgrasp plan --example mug --threads 1 --out results.json
+    primgrasp plan scene.yaml --density fine --top 10
+    primgrasp candidates --example phone
+
+Bad input ends with exit status 2 and one line naming the file, field and expected value.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from primgrasp.api import generate_candidates
+from primgrasp.api import plan as run_plan
+from primgrasp.examples import EXAMPLES
+from primgrasp.results import PlanResult, ResultsError
+from primgrasp.scene import Scene, SceneError, example_scene, load_scene
+from primgrasp.typed import DENSITIES
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="Grasp planning with shape primitives (Miller et al., ICRA 2003) for the Barrett hand.",
+)
+console = Console()
+err = Console(stderr=True)
+
+
+def _fail(msg: str) -> typer.Exit:
+    err.print(f"[bold red]error:[/] {msg}", highlight=False, soft_wrap=True)
+    return typer.Exit(code=2)
+
+
+def _scene(scene_file: Path | None, example: str | None) -> Scene:
+    if (scene_file is None) == (example is None):
+        raise _fail("give a SCENE file or --example NAME (one of them)")
+    try:
+        return example_scene(example) if example else load_scene(scene_file)  # type: ignore[arg-type]
+    except SceneError as e:
+        raise _fail(str(e)) from e
+
+
+def summary_table(result: PlanResult, name: str) -> Table:
+    """The paper's Table 1 for one object: tested, force-closure found, time, time per F-C."""
+    s = result.summary
+    t = Table(title="Planner performance (paper Table 1)")
+    for col in ("object", "tested grasps", "found F-C grasps", "time", "time / F-C grasp"):
+        t.add_column(col, justify="right" if col != "object" else "left")
+    per = s.seconds_per_force_closure
+    t.add_row(
+        name,
+        str(s.tested),
+        str(s.force_closure),
+        f"{s.seconds * 1e3:.1f} ms",
+        f"{per * 1e3:.2f} ms" if per is not None else "-",
+    )
+    return t
+
+
+def outcomes_table(result: PlanResult) -> Table:
+    """Count per outcome: why candidates were rejected."""
+    t = Table(title="Outcomes")
+    t.add_column("outcome")
+    t.add_column("count", justify="right")
+    for k, v in result.summary.outcomes.items():
+        t.add_row(k, str(v))
+    return t
+
+
+def grasps_table(result: PlanResult, top: int) -> Table:
+    """The best grasps, in order of quality."""
+    t = Table(title=f"Top {min(top, len(result.grasps))} grasps")
+    for col in ("rank", "quality", "candidate", "preshape", "position [m]", "contacts", "back-off"):
+        t.add_column(col, justify="right" if col not in ("preshape",) else "left")
+    for i, g in enumerate(result.grasps[:top]):
+        c = result.candidates[g.candidate]
+        pos = ", ".join(f"{x:+.3f}" for x in g.position)
+        t.add_row(
+            str(i + 1),
+            f"{g.quality:.4f}",
+            str(g.candidate),
+            c.preshape,
+            pos,
+            str(len(g.contacts)),
+            str(g.backoff_steps),
+        )
+    return t
+
+
+@app.command()
+def plan(
+    scene_file: Annotated[Path | None, typer.Argument(help="Scene YAML file.", show_default=False)] = None,
+    example: Annotated[
+        str | None, typer.Option(help=f"Built-in example: {', '.join(EXAMPLES)}.", show_default=False)
+    ] = None,
+    density: Annotated[str | None, typer.Option(help="coarse, default or fine.")] = None,
+    threads: Annotated[int, typer.Option(help="Worker threads (0: one per core).")] = 0,
+    out: Annotated[Path | None, typer.Option(help="Write the results JSON here.")] = None,
+    top: Annotated[int, typer.Option(help="How many grasps to list.")] = 5,
+    quiet: Annotated[bool, typer.Option(help="No progress bar.")] = False,
+) -> None:
+    """Plan grasps of an object: generate candidates, test each, rank by epsilon quality."""
+    if density is not None and density not in DENSITIES:
+        raise _fail(f"--density: expected one of {', '.join(DENSITIES)}, got {density!r}")
+    if threads < 0:
+        raise _fail(f"--threads: must be >= 0, got {threads}")
+    if top < 0:
+        raise _fail(f"--top: must be >= 0, got {top}")
+    scene = _scene(scene_file, example)
+    with Progress(
+        TextColumn("[bold]testing grasps"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=err,
+        disable=quiet,
+        transient=True,
+    ) as bar:
+        task = bar.add_task("plan", total=None)
+
+        def progress(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total)
+
+        try:
+            result = run_plan(scene, density=density, threads=threads, progress=progress)
+        except (SceneError, ValueError) as e:
+            raise _fail(str(e)) from e
+    console.print(summary_table(result, scene.object.name))
+    console.print(outcomes_table(result))
+    if top:
+        console.print(grasps_table(result, top))
+    if out is not None:
+        try:
+            result.save(out)
+        except OSError as e:
+            raise _fail(f"{out}: cannot write results: {e.strerror}") from e
+        console.print(f"results written to {out}")
+
+
+@app.command()
+def candidates(
+    scene_file: Annotated[Path | None, typer.Argument(help="Scene YAML file.", show_default=False)] = None,
+    example: Annotated[str | None, typer.Option(help="Built-in example.", show_default=False)] = None,
+    density: Annotated[str | None, typer.Option(help="coarse, default or fine.")] = None,
+) -> None:
+    """List the grasp starting positions the rules generate (paper section 4), untested."""
+    scene = _scene(scene_file, example)
+    try:
+        cands = generate_candidates(scene, density=density)
+    except ValueError as e:
+        raise _fail(str(e)) from e
+    t = Table(title=f"{len(cands)} candidates")
+    for col in ("#", "primitive", "preshape", "position [m]", "approach", "thumb"):
+        t.add_column(col)
+    for i, c in enumerate(cands):
+        s = c["start"]
+
+        def fmt(v: list[float]) -> str:
+            return ", ".join(f"{x:+.3f}" for x in v)
+
+        t.add_row(str(i), str(c["primitive"]), c["preshape"], fmt(s["position"]), fmt(s["approach"]), fmt(s["thumb"]))
+    console.print(t)
+
+
+@app.command()
+def show(results_file: Annotated[Path, typer.Argument(help="Results JSON file.")], top: int = 5) -> None:
+    """Print the summary and best grasps of a results file."""
+    from primgrasp.results import load_results
+
+    try:
+        result = load_results(results_file)
+    except ResultsError as e:
+        raise _fail(str(e)) from e
+    console.print(summary_table(result, result.scene.get("object", {}).get("name", "?")))
+    console.print(outcomes_table(result))
+    console.print(grasps_table(result, top))
+
+
+if __name__ == "__main__":
+    app()
