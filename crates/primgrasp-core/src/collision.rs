@@ -11,7 +11,7 @@
 //! - `contacts`: every mesh triangle within a threshold of a link, with the closest points.
 
 use parry3d_f64::bounding_volume::BoundingVolume;
-use parry3d_f64::query::{self, ShapeCastOptions};
+use parry3d_f64::query::{self, ClosestPoints, ShapeCastOptions};
 use parry3d_f64::shape::{SharedShape, TriMesh};
 
 use crate::hand::Link;
@@ -38,6 +38,9 @@ pub struct Body {
     /// A closed, oriented copy of the mesh for inside tests (a link wholly inside a solid body
     /// touches none of its surface but still collides).
     pub solid: Option<std::sync::Arc<TriMesh>>,
+    /// A convex polytope containing the body (its 26-DOP), when the body is not itself convex:
+    /// a cheap lower bound of distances far from the body.
+    pub hull: Option<SharedShape>,
 }
 
 /// A contact between one piece of a link and a body, in the plan frame.
@@ -74,13 +77,33 @@ impl World {
         })
     }
 
-    /// The smallest distance from `link` at `pose` to any body, and that body.
-    pub fn distance(&self, link: &Link, pose: &Pose) -> (f64, Option<BodyKind>) {
+    /// The clearance of `link` at `pose`: the smallest distance to any body, and that body.
+    ///
+    /// Exact when it is below `exact_below` (m); above, it may be any lower bound of the true
+    /// distance that is itself above `exact_below`. A body's convex hull contains the body, so
+    /// the distance to the hull never exceeds the distance to the body: far from the body one
+    /// convex-convex query replaces a search over the mesh triangles, which is what makes
+    /// conservative advancement cheap. The polytope used is the body's 26-DOP (see
+    /// [`dop26_vertices`]): it contains the hull, so the bound still holds, and its few vertices
+    /// keep each support-point search short.
+    pub fn clearance(&self, link: &Link, pose: &Pose, exact_below: f64) -> (f64, Option<BodyKind>) {
         let mut best = (f64::INFINITY, None);
         for p in &link.pieces {
             let pp = pose * p.local;
             for b in &self.bodies {
-                let d = query::distance(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref()).unwrap_or(0.0);
+                // The hull's distance first; the exact one only where the hull is near.
+                let mut d = match &b.hull {
+                    Some(h) => query::distance(&pp, p.shape.as_ref(), &b.pose, h.as_ref()).unwrap_or(0.0),
+                    None => f64::NEG_INFINITY,
+                };
+                if d <= exact_below && d < best.0 {
+                    // Closest points within the margin prune every BVH node farther than it.
+                    d = match query::closest_points(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref(), exact_below) {
+                        Ok(ClosestPoints::Intersecting) | Err(_) => 0.0,
+                        Ok(ClosestPoints::WithinMargin(a, c)) => (a - c).norm(),
+                        Ok(ClosestPoints::Disjoint) => exact_below,
+                    };
+                }
                 if d < best.0 {
                     best = (d, Some(b.kind));
                 }
@@ -159,5 +182,42 @@ impl World {
 
 /// Wrap a triangle mesh (and its solid copy, if closed) as a body at `pose`.
 pub fn mesh_body(kind: BodyKind, mesh: std::sync::Arc<TriMesh>, solid: Option<std::sync::Arc<TriMesh>>, pose: Pose) -> Body {
-    Body { kind, shape: SharedShape(mesh), pose, solid }
+    let hull = parry3d_f64::shape::ConvexPolyhedron::from_convex_hull(&dop26_vertices(mesh.vertices())).map(|h| SharedShape(std::sync::Arc::new(h)));
+    Body { kind, shape: SharedShape(mesh), pose, solid, hull }
+}
+
+/// The vertices of the 26-DOP of `points`: the intersection of the 26 half-spaces
+/// `d . x <= max_p d . p` for the directions `d` in `{-1, 0, 1}^3 \ {0}`. It contains the convex
+/// hull of the points (each half-space does), has at most 48 vertices, and exceeds a circle's
+/// hull by at most `r (1 / cos(22.5 deg) - 1)`, about 8 % of the radius.
+pub fn dop26_vertices(points: &[Pt3]) -> Vec<Pt3> {
+    let mut dirs = Vec::with_capacity(26);
+    for a in -1i32..=1 {
+        for b in -1i32..=1 {
+            for c in -1i32..=1 {
+                if (a, b, c) != (0, 0, 0) {
+                    dirs.push(Vec3::new(a as f64, b as f64, c as f64).normalize());
+                }
+            }
+        }
+    }
+    let h: Vec<f64> = dirs.iter().map(|d| points.iter().map(|p| d.dot(&p.coords)).fold(f64::NEG_INFINITY, f64::max)).collect();
+    let scale = h.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-12);
+    let mut out: Vec<Pt3> = Vec::new();
+    for i in 0..26 {
+        for j in i + 1..26 {
+            for k in j + 1..26 {
+                let m = nalgebra::Matrix3::from_rows(&[dirs[i].transpose(), dirs[j].transpose(), dirs[k].transpose()]);
+                if m.determinant().abs() < 1e-9 {
+                    continue;
+                }
+                let Some(x) = m.lu().solve(&Vec3::new(h[i], h[j], h[k])) else { continue };
+                let inside = dirs.iter().zip(&h).all(|(d, hh)| d.dot(&x) <= hh + 1e-9 * scale);
+                if inside && !out.iter().any(|q| (q.coords - x).norm() <= 1e-9 * scale) {
+                    out.push(Pt3::from(x));
+                }
+            }
+        }
+    }
+    out
 }

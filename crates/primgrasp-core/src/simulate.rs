@@ -44,13 +44,16 @@ pub struct SimSettings {
     pub backoff_max_steps: u32,
     /// Safety cap on conservative-advancement iterations per finger phase.
     pub max_close_iterations: u32,
+    /// Below this clearance (m) closing uses exact mesh distances; above it, the distance to
+    /// the body's convex hull (a lower bound) is enough to choose a safe step.
+    pub exact_clearance: f64,
     /// Contact search and merging.
     pub contacts: ContactSettings,
 }
 
 impl Default for SimSettings {
     fn default() -> Self {
-        Self { gap: 1e-4, max_approach: 0.5, backoff_step: 4e-3, backoff_max_steps: 20, max_close_iterations: 400, contacts: ContactSettings::default() }
+        Self { gap: 1e-4, max_approach: 0.5, backoff_step: 4e-3, backoff_max_steps: 20, max_close_iterations: 400, exact_clearance: 5e-3, contacts: ContactSettings::default() }
     }
 }
 
@@ -204,11 +207,11 @@ impl TrialContext<'_> {
         let mut breakaway = false;
         for _ in 0..s.max_close_iterations {
             let fr = self.hand.finger_frames(f, st);
-            let (dd, bd) = self.world.distance(&finger.distal_link, &(palm * fr.distal));
+            let (dd, bd) = self.world.clearance(&finger.distal_link, &(palm * fr.distal), s.exact_clearance);
             if dd <= s.gap {
                 return FingerStop::Contact { link: LinkId::Distal(f), body: bd.unwrap_or(BodyKind::Object) };
             }
-            let (dp, _) = self.world.distance(&finger.proximal_link, &(palm * fr.proximal));
+            let (dp, _) = self.world.clearance(&finger.proximal_link, &(palm * fr.proximal), s.exact_clearance);
             if dp <= s.gap {
                 breakaway = true;
                 break;
@@ -229,7 +232,7 @@ impl TrialContext<'_> {
         let mut last_body = BodyKind::Object;
         for _ in 0..s.max_close_iterations {
             let fr = self.hand.finger_frames(f, st);
-            let (dd, bd) = self.world.distance(&finger.distal_link, &(palm * fr.distal));
+            let (dd, bd) = self.world.clearance(&finger.distal_link, &(palm * fr.distal), s.exact_clearance);
             if dd <= s.gap {
                 return FingerStop::Contact { link: LinkId::Distal(f), body: bd.unwrap_or(BodyKind::Object) };
             }
