@@ -220,7 +220,10 @@ impl TrialContext<'_> {
             if room <= 1e-12 {
                 return FingerStop::Limit;
             }
-            let bound_d = b.r_distal_about_proximal + finger.distal_ratio * b.r_distal;
+            // The distal link's farthest point from the proximal axis, at this state.
+            let distal_in_base = fr.before_proximal.inv_mul(&fr.distal);
+            let r_dp = finger.distal_link.vertices().map(|v| (distal_in_base * v).coords.xy().norm()).fold(0.0, f64::max);
+            let bound_d = r_dp.min(b.r_distal_about_proximal) + finger.distal_ratio * b.r_distal;
             let dq = ((dp - target) / b.r_proximal).min((dd - target) / bound_d).min(room);
             st.proximal[f] += dq;
             st.distal[f] = finger.distal.clamp(st.distal[f] + finger.distal_ratio * dq);

@@ -56,21 +56,30 @@ fn knuckle(name: &str) -> Link {
 
 /// The proximal link (link 2): joint axis at x = -70 mm, distal joint at the origin.
 fn proximal(name: &str) -> Link {
-    link(format!("{name}.proximal"), vec![box_mm([-84.0, -11.75, -9.4], [7.7, 15.0, 9.4])])
+    // Three boxes along the link rather than one: the same solid, but each piece's bounding box
+    // stays small when the link is tilted, which keeps mesh queries short.
+    let cuts = [-84.0, -53.4, -22.8, 7.7];
+    let pieces = cuts.windows(2).map(|w| box_mm([w[0], -11.75, -9.4], [w[1], 15.0, 9.4])).collect();
+    link(format!("{name}.proximal"), pieces)
 }
 
 /// The distal link (link 3): joint axis at x = -55 mm, the fingertip at the origin, tapered
 /// toward the tip.
 fn distal(name: &str) -> Link {
-    let mut pts = Vec::new();
-    for (x, y0, y1, z) in [(-65.5, -9.1, 10.7, 11.5), (-20.0, -9.1, 10.7, 11.5), (2.0, -2.0, 8.0, 8.0)] {
+    let mut tip = Vec::new();
+    for (x, y0, y1, z) in [(-20.0, -9.1, 10.7, 11.5), (2.0, -2.0, 8.0, 8.0)] {
         for y in [y0, y1] {
             for zz in [-z, z] {
-                pts.push(Pt3::new(mm(x), mm(y), mm(zz)));
+                tip.push(Pt3::new(mm(x), mm(y), mm(zz)));
             }
         }
     }
-    link(format!("{name}.distal"), vec![ConvexPiece::hull(&pts)])
+    let pieces = vec![
+        box_mm([-65.5, -9.1, -11.5], [-42.75, 10.7, 11.5]),
+        box_mm([-42.75, -9.1, -11.5], [-20.0, 10.7, 11.5]),
+        ConvexPiece::hull(&tip),
+    ];
+    link(format!("{name}.distal"), pieces)
 }
 
 fn flexion_joints() -> (RevoluteJoint, RevoluteJoint) {

@@ -1,0 +1,271 @@
+//! Contact wrenches: linearised friction cones mapped into the 6D wrench space.
+//!
+//! # The model
+//!
+//! A contact is a point contact with Coulomb friction: a point `p` on the object surface, the
+//! unit surface normal `n` pointing **into** the object (the direction in which the finger
+//! pushes) and a friction coefficient `mu`. The friction cone
+//! `{ f : |f - (f.n) n| <= mu (f.n) }` is approximated by the pyramid spanned by `m` edge forces
+//!
+//! ```text
+//!     f_k = n + mu (cos(t_k) t1 + sin(t_k) t2),      t_k = 2 pi k / m,   k = 0 .. m-1
+//! ```
+//!
+//! where `(t1, t2, n)` is a right-handed orthonormal frame (`t2 = n x t1`). Every edge has
+//! normal component `f_k . n = 1`: the cones have unit height, which is the convention of the
+//! L1 grasp wrench space of Ferrari and Canny used by Miller et al. (ICRA 2003, section 5.1),
+//! i.e. the set of wrenches the grasp can apply when the normal forces sum to one.
+//!
+//! Each edge force is turned into a wrench about the object's centre of gravity `c`:
+//!
+//! ```text
+//!     w_k = ( f_k ,  (p - c) x f_k / r_max )  in R^6
+//! ```
+//!
+//! `r_max` (the largest distance from `c` to any object vertex) makes the torque part
+//! dimensionless and commensurate with the force part, so the quality does not depend on the
+//! object's size in metres.
+//!
+//! A frictionless contact (`mu = 0`) produces the single wrench `(n, (p - c) x n / r_max)`
+//! rather than `m` copies of it.
+//!
+//! # Tangent basis
+//!
+//! `t1` is chosen deterministically from `n` alone ([`tangent_basis`]). No rule of this kind can
+//! be continuous and rotation-equivariant on the whole sphere of normals, so rotating a grasp
+//! rotates each pyramid about its normal by some angle and can change the (linearised) quality
+//! slightly. [`contact_wrenches_with_tangent`] takes an explicit tangent when the caller owns a
+//! contact frame (and wants exact frame-independence).
+
+use nalgebra::{Point3, Vector3, Vector6};
+
+/// A wrench `(force, torque / r_max)` in the object's frame, centred at its centre of gravity.
+pub type Wrench = Vector6<f64>;
+
+/// A point contact with friction, as seen by the quality measures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactPoint {
+    /// Contact location (same frame as [`WrenchParams::center`]).
+    pub point: Point3<f64>,
+    /// Unit surface normal pointing **into** the object (the direction the finger pushes).
+    pub normal: Vector3<f64>,
+    /// Coulomb friction coefficient `mu >= 0` (negative values are treated as 0).
+    pub friction: f64,
+}
+
+impl ContactPoint {
+    /// A contact at `point` with inward normal `normal` and friction coefficient `friction`.
+    pub fn new(point: Point3<f64>, normal: Vector3<f64>, friction: f64) -> Self {
+        Self { point, normal, friction }
+    }
+}
+
+/// Object-dependent parameters of the contact-to-wrench map.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WrenchParams {
+    /// The object's centre of gravity: the reference point of all torques.
+    pub center: Point3<f64>,
+    /// Torque scale: the largest distance from [`center`](Self::center) to any object vertex.
+    pub max_radius: f64,
+    /// Number of edges of the friction pyramid (default [`WrenchParams::DEFAULT_EDGES`]);
+    /// values below 3 are raised to 3 for frictional contacts.
+    pub edges: usize,
+}
+
+impl WrenchParams {
+    /// Default number of friction pyramid edges (45 degree steps, as in GraspIt).
+    pub const DEFAULT_EDGES: usize = 8;
+
+    /// Parameters with the given centre of gravity and torque scale, and 8 pyramid edges.
+    pub fn new(center: Point3<f64>, max_radius: f64) -> Self {
+        Self { center, max_radius, edges: Self::DEFAULT_EDGES }
+    }
+
+    /// Parameters for an object with centre of gravity `center` and the given vertices:
+    /// `max_radius` is the largest vertex distance from `center` (1 if there are no vertices
+    /// or they all coincide with the centre).
+    pub fn from_vertices(center: Point3<f64>, vertices: &[Point3<f64>]) -> Self {
+        let r = vertices.iter().map(|v| (v - center).norm()).fold(0.0_f64, f64::max);
+        let r = if r.is_finite() && r > 0.0 { r } else { 1.0 };
+        Self::new(center, r)
+    }
+
+    /// The same parameters with a different number of pyramid edges.
+    pub fn with_edges(mut self, edges: usize) -> Self {
+        self.edges = edges;
+        self
+    }
+}
+
+impl Default for WrenchParams {
+    /// Centre at the origin, `max_radius = 1`, 8 edges.
+    fn default() -> Self {
+        Self::new(Point3::origin(), 1.0)
+    }
+}
+
+/// A deterministic orthonormal tangent basis `(t1, t2)` of the unit vector `n`, with
+/// `(t1, t2, n)` right-handed (`t2 = n x t1`).
+///
+/// `t1` is the coordinate axis least aligned with `n`, with its `n` component removed, then
+/// normalised. `n` must be (close to) unit length and non-zero.
+pub fn tangent_basis(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let a = n.abs();
+    let axis = if a.x <= a.y && a.x <= a.z {
+        Vector3::x()
+    } else if a.y <= a.z {
+        Vector3::y()
+    } else {
+        Vector3::z()
+    };
+    let t1 = (axis - n * n.dot(&axis)).normalize();
+    let t2 = n.cross(&t1);
+    (t1, t2)
+}
+
+/// Appends the pyramid-edge wrenches of one contact to `out`, with the deterministic tangent
+/// basis of [`tangent_basis`].
+///
+/// For `mu > 0` this appends `m = max(p.edges, 3)` wrenches
+/// `w_k = (f_k, (x - c) x f_k / r_max)` with `f_k = n + mu (cos(2 pi k/m) t1 + sin(2 pi k/m) t2)`
+/// (see the module documentation); for `mu = 0` the single wrench of the normal force.
+/// The normal is normalised first; a zero or non-finite normal contributes nothing.
+pub fn contact_wrenches(c: &ContactPoint, p: &WrenchParams, out: &mut Vec<Wrench>) {
+    let Some(n) = unit_normal(&c.normal) else { return };
+    let (t1, _) = tangent_basis(&n);
+    push_pyramid(c, &n, &t1, p, out);
+}
+
+/// Like [`contact_wrenches`], but with the first pyramid edge in the direction of the given
+/// tangent `t1` (its component along the normal is removed and it is normalised; if it is
+/// parallel to the normal the deterministic [`tangent_basis`] is used instead).
+///
+/// With a tangent carried along by a rigid motion, the wrench set of a moved grasp is exactly
+/// the rotated wrench set of the original grasp.
+pub fn contact_wrenches_with_tangent(
+    c: &ContactPoint,
+    t1: &Vector3<f64>,
+    p: &WrenchParams,
+    out: &mut Vec<Wrench>,
+) {
+    let Some(n) = unit_normal(&c.normal) else { return };
+    let t = t1 - n * n.dot(t1);
+    let t1 = match t.try_normalize(1e-9 * t1.norm().max(f64::MIN_POSITIVE)) {
+        Some(t) if t.iter().all(|x| x.is_finite()) => t,
+        _ => tangent_basis(&n).0,
+    };
+    push_pyramid(c, &n, &t1, p, out);
+}
+
+/// All pyramid-edge wrenches of a grasp: the concatenation of [`contact_wrenches`] over the
+/// contacts, in order (`m` wrenches per frictional contact, one per frictionless contact).
+pub fn grasp_wrenches(contacts: &[ContactPoint], p: &WrenchParams) -> Vec<Wrench> {
+    let mut out = Vec::with_capacity(contacts.len() * p.edges.max(3));
+    for c in contacts {
+        contact_wrenches(c, p, &mut out);
+    }
+    out
+}
+
+fn unit_normal(n: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let len = n.norm();
+    (len.is_finite() && len > 0.0).then(|| n / len)
+}
+
+/// Shared body of the two public constructors; `n` and `t1` are unit and orthogonal.
+fn push_pyramid(
+    c: &ContactPoint,
+    n: &Vector3<f64>,
+    t1: &Vector3<f64>,
+    p: &WrenchParams,
+    out: &mut Vec<Wrench>,
+) {
+    let t2 = n.cross(t1);
+    let arm = (c.point - p.center) / p.max_radius;
+    let mu = if c.friction > 0.0 { c.friction } else { 0.0 };
+    let wrench = |f: Vector3<f64>| {
+        let tau = arm.cross(&f);
+        Wrench::new(f.x, f.y, f.z, tau.x, tau.y, tau.z)
+    };
+    if mu == 0.0 {
+        out.push(wrench(*n));
+        return;
+    }
+    let m = p.edges.max(3);
+    for k in 0..m {
+        let t = std::f64::consts::TAU * k as f64 / m as f64;
+        let (s, co) = t.sin_cos();
+        out.push(wrench(n + (t1 * co + t2 * s) * mu));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tangent_basis_is_orthonormal_right_handed() {
+        for n in [
+            Vector3::x(),
+            -Vector3::z(),
+            Vector3::new(1.0, 2.0, -3.0).normalize(),
+            Vector3::new(1e-12, 1.0, 0.0).normalize(),
+        ] {
+            let (t1, t2) = tangent_basis(&n);
+            assert!((t1.norm() - 1.0).abs() < 1e-14);
+            assert!((t2.norm() - 1.0).abs() < 1e-14);
+            assert!(t1.dot(&n).abs() < 1e-14 && t2.dot(&n).abs() < 1e-14);
+            assert!(t1.dot(&t2).abs() < 1e-14);
+            assert!((t1.cross(&t2) - n).norm() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn edges_have_unit_normal_component_and_friction_radius() {
+        let c = ContactPoint::new(
+            Point3::new(0.3, -0.2, 0.5),
+            Vector3::new(-1.0, 0.5, 0.2).normalize(),
+            0.4,
+        );
+        let p = WrenchParams::new(Point3::new(0.1, 0.0, 0.0), 2.0);
+        let mut w = Vec::new();
+        contact_wrenches(&c, &p, &mut w);
+        assert_eq!(w.len(), 8);
+        for wk in &w {
+            let f = Vector3::new(wk[0], wk[1], wk[2]);
+            let tau = Vector3::new(wk[3], wk[4], wk[5]);
+            assert!((f.dot(&c.normal) - 1.0).abs() < 1e-14);
+            assert!(((f - c.normal).norm() - 0.4).abs() < 1e-14);
+            let expect = (c.point - p.center).cross(&f) / 2.0;
+            assert!((tau - expect).norm() < 1e-14);
+        }
+        // The tangential parts sum to zero (symmetric pyramid).
+        let sum: Wrench = w.iter().sum();
+        let f_sum = Vector3::new(sum[0], sum[1], sum[2]);
+        assert!((f_sum - c.normal * 8.0).norm() < 1e-13);
+    }
+
+    #[test]
+    fn frictionless_contact_gives_one_wrench() {
+        let c = ContactPoint::new(Point3::new(1.0, 0.0, 0.0), -Vector3::x(), 0.0);
+        let w = grasp_wrenches(&[c, c], &WrenchParams::default());
+        assert_eq!(w.len(), 2);
+        assert_eq!(w[0], Wrench::new(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn explicit_tangent_sets_first_edge() {
+        let n = Vector3::new(0.0, 0.0, 1.0);
+        let c = ContactPoint::new(Point3::new(0.0, 1.0, 0.0), n, 0.5);
+        let mut w = Vec::new();
+        contact_wrenches_with_tangent(
+            &c,
+            &Vector3::new(1.0, 1.0, 7.0),
+            &WrenchParams::default(),
+            &mut w,
+        );
+        let f0 = Vector3::new(w[0][0], w[0][1], w[0][2]);
+        let expect = n + Vector3::new(1.0, 1.0, 0.0).normalize() * 0.5;
+        assert!((f0 - expect).norm() < 1e-14);
+    }
+}
