@@ -53,7 +53,7 @@ pub struct SimSettings {
 
 impl Default for SimSettings {
     fn default() -> Self {
-        Self { gap: 1e-4, max_approach: 0.5, backoff_step: 4e-3, backoff_max_steps: 20, max_close_iterations: 400, exact_clearance: 5e-3, contacts: ContactSettings::default() }
+        Self { gap: 1e-4, max_approach: 0.5, backoff_step: 4e-3, backoff_max_steps: 20, max_close_iterations: 400, exact_clearance: 3e-3, contacts: ContactSettings::default() }
     }
 }
 
