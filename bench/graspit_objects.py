@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
-
 from primgrasp.scene import GraspObject, Primitive, Scene
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "graspit-objects"
@@ -51,5 +50,7 @@ def graspit_scene(name: str) -> Scene:
     mesh = trimesh.load(mesh_file, force="mesh", process=False)
     prims = tuple(_primitive(p) for p in meta["primitives"])
     cog = tuple(float(x) for x in meta["cog_m"])
-    obj = GraspObject(name, mesh, prims, meta["material"], float(meta["mass_kg"]), cog, "given", str(mesh_file))
+    obj = GraspObject(
+        name, mesh, prims, meta["material"], float(meta["mass_kg"]), cog, "given", str(mesh_file)
+    )
     return Scene(obj, hand_materials=dict(GRASPIT_HAND_MATERIALS), source=f"graspit:{name}")

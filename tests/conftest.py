@@ -6,7 +6,6 @@ from pathlib import Path
 
 import pytest
 import trimesh
-
 from primgrasp.scene import GraspObject, Primitive, Scene, mass_properties
 
 GRASPIT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "graspit-objects"
@@ -20,7 +19,9 @@ def cylinder_scene(r: float = 0.04, h: float = 0.10, material: str = "glass") ->
     return Scene(obj)
 
 
-def box_scene(size: tuple[float, float, float] = (0.06, 0.05, 0.2), material: str = "plastic") -> Scene:
+def box_scene(
+    size: tuple[float, float, float] = (0.06, 0.05, 0.2), material: str = "plastic"
+) -> Scene:
     """A box modelled by its own primitive."""
     mesh = trimesh.creation.box(extents=size)
     cog, src = mass_properties(mesh, None)

@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
+import primgrasp as pg
 import pytest
 from conftest import box_scene, cylinder_scene
-
-import primgrasp as pg
 from primgrasp.results import from_dict
 
 
@@ -72,9 +71,13 @@ def test_far_start_misses_nothing_and_frictionless_gives_no_force_closure() -> N
     # planner must then say so for every candidate rather than report a zero-quality grasp.
     assert r.summary.force_closure == len(r.grasps)
     assert all(g.quality > 0 for g in r.grasps)
-    assert r.summary.outcomes["not_force_closure"] + r.summary.outcomes["ok"] + r.summary.outcomes[
-        "no_contact"
-    ] + r.summary.outcomes["start_collision"] == r.summary.tested
+    assert (
+        r.summary.outcomes["not_force_closure"]
+        + r.summary.outcomes["ok"]
+        + r.summary.outcomes["no_contact"]
+        + r.summary.outcomes["start_collision"]
+        == r.summary.tested
+    )
 
 
 def test_start_inside_the_object_is_a_start_collision() -> None:
@@ -100,7 +103,15 @@ def test_results_round_trip_through_json(tmp_path) -> None:
     assert doc["schema_version"] == pg.SCHEMA_VERSION
     assert set(doc["summary"]) >= {"tested", "force_closure", "seconds", "outcomes"}
     g = doc["grasps"][0]
-    assert set(g) >= {"quality", "pose", "joints", "contacts", "outcome", "backoff_steps", "candidate"}
+    assert set(g) >= {
+        "quality",
+        "pose",
+        "joints",
+        "contacts",
+        "outcome",
+        "backoff_steps",
+        "candidate",
+    }
     assert set(g["contacts"][0]) >= {"link", "point", "normal", "friction"}
     c = doc["candidates"][0]
     assert set(c) >= {"primitive", "preshape", "start", "outcome"}

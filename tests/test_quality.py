@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.spatial import ConvexHull, QhullError
-
 from primgrasp import quality
+from scipy.spatial import ConvexHull, QhullError
 
 
 def qhull_epsilon(w: np.ndarray) -> float | None:
@@ -73,7 +72,9 @@ def test_epsilon_is_nearly_invariant_under_rotation_of_the_grasp() -> None:
     k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
     r = np.eye(3) + np.sin(0.7) * k + (1 - np.cos(0.7)) * k @ k
     t = np.array([0.3, -1.0, 2.0])
-    e1 = quality.epsilon(quality.grasp_wrenches(p @ r.T + t, n @ r.T, 0.5, r @ cog + t, 0.07, edges=64))
+    e1 = quality.epsilon(
+        quality.grasp_wrenches(p @ r.T + t, n @ r.T, 0.5, r @ cog + t, 0.07, edges=64)
+    )
     assert e0 > 0
     assert e1 == pytest.approx(e0, rel=5e-3)
 

@@ -4,16 +4,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import primgrasp as pg
 import pytest
 import trimesh
 import yaml
 
-import primgrasp as pg
-
 
 def write(tmp_path: Path, doc: object, mesh: bool = True) -> Path:
     if mesh:
-        trimesh.creation.cylinder(radius=0.03, height=0.12, sections=48).export(tmp_path / "can.stl")
+        trimesh.creation.cylinder(radius=0.03, height=0.12, sections=48).export(
+            tmp_path / "can.stl"
+        )
     p = tmp_path / "scene.yaml"
     p.write_text(yaml.safe_dump(doc))
     return p
@@ -75,7 +76,9 @@ def test_invalid_yaml_gives_the_line(tmp_path: Path) -> None:
         pg.load_scene(p)
 
 
-def test_open_mesh_without_mass_is_an_error_and_its_cog_falls_back_to_the_surface(tmp_path: Path) -> None:
+def test_open_mesh_without_mass_is_an_error_and_its_cog_falls_back_to_the_surface(
+    tmp_path: Path,
+) -> None:
     m = trimesh.creation.cylinder(radius=0.03, height=0.12, sections=32)
     keep = m.face_normals[:, 2] > -0.5  # drop the bottom cap: an open cup
     m.update_faces(keep)
@@ -109,5 +112,7 @@ def test_scale_converts_millimetre_meshes(tmp_path: Path) -> None:
 def test_unknown_hand_link_lists_the_links(tmp_path: Path) -> None:
     doc = can_doc()
     doc["hand"] = {"materials": {"finger4.distal": "rubber"}}
-    with pytest.raises(pg.SceneError, match=r"hand\.materials\.finger4\.distal: unknown link; expected one of palm"):
+    with pytest.raises(
+        pg.SceneError, match=r"hand\.materials\.finger4\.distal: unknown link; expected one of palm"
+    ):
         pg.load_scene(write(tmp_path, doc))

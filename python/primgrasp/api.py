@@ -30,7 +30,13 @@ def _sampling_arg(p: Primitive) -> tuple[int, int, int, int, list[int] | None] |
     s = p.sampling
     if s is None:
         return None
-    return (s.planes, s.divisions, s.rotations, s.flips, list(s.box_planes) if s.box_planes else None)
+    return (
+        s.planes,
+        s.divisions,
+        s.rotations,
+        s.flips,
+        list(s.box_planes) if s.box_planes else None,
+    )
 
 
 def scene_summary(scene: Scene) -> dict[str, Any]:

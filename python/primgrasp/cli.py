@@ -96,9 +96,12 @@ def grasps_table(result: PlanResult, top: int) -> Table:
 
 @app.command()
 def plan(
-    scene_file: Annotated[Path | None, typer.Argument(help="Scene YAML file.", show_default=False)] = None,
+    scene_file: Annotated[
+        Path | None, typer.Argument(help="Scene YAML file.", show_default=False)
+    ] = None,
     example: Annotated[
-        str | None, typer.Option(help=f"Built-in example: {', '.join(EXAMPLES)}.", show_default=False)
+        str | None,
+        typer.Option(help=f"Built-in example: {', '.join(EXAMPLES)}.", show_default=False),
     ] = None,
     density: Annotated[str | None, typer.Option(help="coarse, default or fine.")] = None,
     threads: Annotated[int, typer.Option(help="Worker threads (0: one per core).")] = 0,
@@ -146,8 +149,12 @@ def plan(
 
 @app.command()
 def candidates(
-    scene_file: Annotated[Path | None, typer.Argument(help="Scene YAML file.", show_default=False)] = None,
-    example: Annotated[str | None, typer.Option(help="Built-in example.", show_default=False)] = None,
+    scene_file: Annotated[
+        Path | None, typer.Argument(help="Scene YAML file.", show_default=False)
+    ] = None,
+    example: Annotated[
+        str | None, typer.Option(help="Built-in example.", show_default=False)
+    ] = None,
     density: Annotated[str | None, typer.Option(help="coarse, default or fine.")] = None,
 ) -> None:
     """List the grasp starting positions the rules generate (paper section 4), untested."""
@@ -165,12 +172,21 @@ def candidates(
         def fmt(v: list[float]) -> str:
             return ", ".join(f"{x:+.3f}" for x in v)
 
-        t.add_row(str(i), str(c["primitive"]), c["preshape"], fmt(s["position"]), fmt(s["approach"]), fmt(s["thumb"]))
+        t.add_row(
+            str(i),
+            str(c["primitive"]),
+            c["preshape"],
+            fmt(s["position"]),
+            fmt(s["approach"]),
+            fmt(s["thumb"]),
+        )
     console.print(t)
 
 
 @app.command()
-def show(results_file: Annotated[Path, typer.Argument(help="Results JSON file.")], top: int = 5) -> None:
+def show(
+    results_file: Annotated[Path, typer.Argument(help="Results JSON file.")], top: int = 5
+) -> None:
     """Print the summary and best grasps of a results file."""
     from primgrasp.results import load_results
 

@@ -170,7 +170,9 @@ def _grasp_from(d: dict[str, Any], index: int, outcome: str, backoff: int) -> Gr
         ),
         outcome=outcome,
         backoff_steps=backoff,
-        link_poses={k: (_t(v["position"]), _t(v["wxyz"])) for k, v in d.get("link_poses", {}).items()},
+        link_poses={
+            k: (_t(v["position"]), _t(v["wxyz"])) for k, v in d.get("link_poses", {}).items()
+        },
     )
 
 
@@ -189,12 +191,16 @@ def from_core(raw: dict[str, Any], scene: dict[str, Any]) -> PlanResult:
                 thumb=_t(c["start"]["thumb"]),  # type: ignore[arg-type]
                 outcome=c["outcome"],
                 backoff_steps=int(c["backoff_steps"]),
-                grasp=None if g is None else _grasp_from(g, i, c["outcome"], int(c["backoff_steps"])),
+                grasp=None
+                if g is None
+                else _grasp_from(g, i, c["outcome"], int(c["backoff_steps"])),
             )
         )
     grasps = tuple(cands[i].grasp for i in raw["ranking"] if cands[i].grasp is not None)
     s = raw["summary"]
-    summary = PlanSummary(int(s["tested"]), int(s["force_closure"]), float(s["seconds"]), dict(s["outcomes"]))
+    summary = PlanSummary(
+        int(s["tested"]), int(s["force_closure"]), float(s["seconds"]), dict(s["outcomes"])
+    )
     return PlanResult(grasps, tuple(cands), summary, scene)
 
 
@@ -203,7 +209,9 @@ def from_dict(doc: dict[str, Any], *, source: str = "<dict>") -> PlanResult:
     try:
         version = doc["schema_version"]
         if version != SCHEMA_VERSION:
-            raise ResultsError(f"{source}: schema_version: expected {SCHEMA_VERSION}, got {version!r}")
+            raise ResultsError(
+                f"{source}: schema_version: expected {SCHEMA_VERSION}, got {version!r}"
+            )
         cands = []
         for c in doc["candidates"]:
             g = c.get("grasp")
@@ -218,14 +226,19 @@ def from_dict(doc: dict[str, Any], *, source: str = "<dict>") -> PlanResult:
                     thumb=_t(c["start"]["thumb"]),  # type: ignore[arg-type]
                     outcome=c["outcome"],
                     backoff_steps=int(c["backoff_steps"]),
-                    grasp=None if g is None else _grasp_from(g, i, c["outcome"], int(c["backoff_steps"])),
+                    grasp=None
+                    if g is None
+                    else _grasp_from(g, i, c["outcome"], int(c["backoff_steps"])),
                 )
             )
         grasps = tuple(
-            _grasp_from(g, int(g["candidate"]), g["outcome"], int(g["backoff_steps"])) for g in doc["grasps"]
+            _grasp_from(g, int(g["candidate"]), g["outcome"], int(g["backoff_steps"]))
+            for g in doc["grasps"]
         )
         s = doc["summary"]
-        summary = PlanSummary(int(s["tested"]), int(s["force_closure"]), float(s["seconds"]), dict(s["outcomes"]))
+        summary = PlanSummary(
+            int(s["tested"]), int(s["force_closure"]), float(s["seconds"]), dict(s["outcomes"])
+        )
     except (KeyError, TypeError, ValueError) as e:
         if isinstance(e, ResultsError):
             raise
@@ -241,7 +254,9 @@ def load_results(path: str | Path) -> PlanResult:
     except FileNotFoundError as e:
         raise ResultsError(f"{p}: results file not found") from e
     except json.JSONDecodeError as e:
-        raise ResultsError(f"{p}: line {e.lineno}, column {e.colno}: not valid JSON: {e.msg}") from e
+        raise ResultsError(
+            f"{p}: line {e.lineno}, column {e.colno}: not valid JSON: {e.msg}"
+        ) from e
     return from_dict(doc, source=str(p))
 
 

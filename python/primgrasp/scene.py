@@ -161,10 +161,14 @@ class _Reader:
             raise self.fail(where, f"expected an integer, got {value!r}")
         return int(value)
 
-    def vector(self, value: Any, n: int, where: str, *, positive: bool = False) -> tuple[float, ...]:
+    def vector(
+        self, value: Any, n: int, where: str, *, positive: bool = False
+    ) -> tuple[float, ...]:
         if not isinstance(value, Sequence) or isinstance(value, str) or len(value) != n:
             raise self.fail(where, f"expected a list of {n} numbers, got {value!r}")
-        return tuple(self.number(v, f"{where}[{i}]", positive=positive) for i, v in enumerate(value))
+        return tuple(
+            self.number(v, f"{where}[{i}]", positive=positive) for i, v in enumerate(value)
+        )
 
     def unknown_keys(self, m: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:
         extra = sorted(set(m) - set(allowed))
@@ -183,7 +187,9 @@ class _Reader:
         q = self.vector(m.get("wxyz", [1, 0, 0, 0]), 4, f"{where}.wxyz")
         norm = math.sqrt(sum(c * c for c in q))
         if abs(norm - 1.0) > 1e-6:
-            raise self.fail(f"{where}.wxyz", f"must be a unit quaternion (w, x, y, z), norm {norm:.6g}")
+            raise self.fail(
+                f"{where}.wxyz", f"must be a unit quaternion (w, x, y, z), norm {norm:.6g}"
+            )
         qn = tuple(c / norm for c in q)
         if qn[0] < 0:
             qn = tuple(-c for c in qn)
@@ -227,7 +233,9 @@ class _Reader:
         m = self.mapping(value, where)
         ptype = m.get("type")
         if ptype not in PRIMITIVE_TYPES:
-            raise self.fail(f"{where}.type", f"expected one of {', '.join(PRIMITIVE_TYPES)}, got {ptype!r}")
+            raise self.fail(
+                f"{where}.type", f"expected one of {', '.join(PRIMITIVE_TYPES)}, got {ptype!r}"
+            )
         dims_fields = {"box": ("size",), "sphere": ("radius",)}.get(ptype, ("radius", "height"))
         self.unknown_keys(m, ("type", *dims_fields, "pose", "sampling"), where)
         for f in dims_fields:
@@ -238,7 +246,9 @@ class _Reader:
         else:
             dims = tuple(self.number(m[f], f"{where}.{f}", positive=True) for f in dims_fields)
         pos, q = self.pose(m.get("pose"), f"{where}.pose")
-        sampling = self.sampling(m["sampling"], f"{where}.sampling", ptype) if "sampling" in m else None
+        sampling = (
+            self.sampling(m["sampling"], f"{where}.sampling", ptype) if "sampling" in m else None
+        )
         return Primitive(ptype, dims, pos, q, sampling)  # type: ignore[arg-type]
 
 
@@ -297,12 +307,16 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
     base = base_dir or Path.cwd()
     example = None
     if ("mesh" in o) == ("example" in o):
-        raise r.fail("object", "give exactly one of 'mesh' (a file) or 'example' (a built-in object)")
+        raise r.fail(
+            "object", "give exactly one of 'mesh' (a file) or 'example' (a built-in object)"
+        )
     if "example" in o:
         from primgrasp.examples import EXAMPLES, example_object
 
         if o["example"] not in EXAMPLES:
-            raise r.fail("object.example", f"expected one of {', '.join(EXAMPLES)}, got {o['example']!r}")
+            raise r.fail(
+                "object.example", f"expected one of {', '.join(EXAMPLES)}, got {o['example']!r}"
+            )
         example = example_object(o["example"])
         mesh = example.mesh.copy()
         mesh_source = f"example:{o['example']}"
@@ -318,16 +332,24 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
         raise r.fail("object.name", f"expected a string, got {name!r}")
     material = o.get("material", example.material if example else None)
     if not isinstance(material, str) or not material:
-        raise r.fail("object.material", f"expected a material name such as glass or plastic, got {material!r}")
+        raise r.fail(
+            "object.material",
+            f"expected a material name such as glass or plastic, got {material!r}",
+        )
     if "primitives" in o:
         raw = o["primitives"]
         if not isinstance(raw, Sequence) or isinstance(raw, str):
             raise r.fail("object.primitives", "expected a list of primitives")
         prims = tuple(r.primitive(p, f"object.primitives[{i}]") for i, p in enumerate(raw))
     elif example is not None:
-        prims = tuple(r.primitive(p, f"example.primitives[{i}]") for i, p in enumerate(example.primitives))
+        prims = tuple(
+            r.primitive(p, f"example.primitives[{i}]") for i, p in enumerate(example.primitives)
+        )
     else:
-        raise r.fail("object.primitives", "required: the primitive model (a list of box, sphere, cylinder, cone)")
+        raise r.fail(
+            "object.primitives",
+            "required: the primitive model (a list of box, sphere, cylinder, cone)",
+        )
     if not prims:
         raise r.fail("object.primitives", "needs at least one primitive")
     cog = r.vector(o["cog"], 3, "object.cog") if "cog" in o else None
@@ -339,7 +361,10 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
     else:
         dens = r.number(o.get("density", 1000.0), "object.density", positive=True)
         if not (mesh.is_watertight and mesh.volume > 0):
-            raise r.fail("object.mass", "required: the mesh is not watertight, so its volume (and mass) is unknown")
+            raise r.fail(
+                "object.mass",
+                "required: the mesh is not watertight, so its volume (and mass) is unknown",
+            )
         mass = float(mesh.volume * dens)
     obj = GraspObject(name, mesh, prims, material, mass, cog_v, cog_source, mesh_source)
 
@@ -347,13 +372,17 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
     r.unknown_keys(h, ("name", "material", "materials"), "hand")
     hand_name = h.get("name", "barrett_bh8")
     if hand_name != "barrett_bh8":
-        raise r.fail("hand.name", f"expected barrett_bh8 (the only built-in hand), got {hand_name!r}")
+        raise r.fail(
+            "hand.name", f"expected barrett_bh8 (the only built-in hand), got {hand_name!r}"
+        )
     mats: dict[str, str] = {"*": h.get("material", "plastic")}
     if not isinstance(mats["*"], str):
         raise r.fail("hand.material", f"expected a material name, got {mats['*']!r}")
     for link, m in r.mapping(h.get("materials", {}) or {}, "hand.materials").items():
         if link not in HAND_LINKS:
-            raise r.fail(f"hand.materials.{link}", f"unknown link; expected one of {', '.join(HAND_LINKS)}")
+            raise r.fail(
+                f"hand.materials.{link}", f"unknown link; expected one of {', '.join(HAND_LINKS)}"
+            )
         if not isinstance(m, str):
             raise r.fail(f"hand.materials.{link}", f"expected a material name, got {m!r}")
         mats[link] = m

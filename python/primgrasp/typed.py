@@ -10,4 +10,12 @@ PreshapeName = Literal["spherical", "cylindrical", "precision_tip", "hook"]
 DENSITIES: tuple[str, ...] = ("coarse", "default", "fine")
 PRIMITIVE_TYPES: tuple[str, ...] = ("box", "sphere", "cylinder", "cone")
 OUTCOMES: tuple[str, ...] = ("ok", "start_collision", "no_contact", "not_force_closure")
-MATERIALS: tuple[str, ...] = ("frictionless", "glass", "metal", "plastic", "wood", "rubber", "stone")
+MATERIALS: tuple[str, ...] = (
+    "frictionless",
+    "glass",
+    "metal",
+    "plastic",
+    "wood",
+    "rubber",
+    "stone",
+)

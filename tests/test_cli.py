@@ -1,0 +1,53 @@
+"""The CLI: the main job on a built-in example, the results file, and one-line errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from typer.testing import CliRunner
+
+from primgrasp.cli import app
+
+runner = CliRunner()
+
+
+def test_plan_example_writes_results_and_prints_table_1(tmp_path: Path) -> None:
+    out = tmp_path / "results.json"
+    r = runner.invoke(
+        app, ["plan", "--example", "phone", "--threads", "1", "--out", str(out), "--quiet"]
+    )
+    assert r.exit_code == 0, r.output
+    assert "found F-C grasps" in r.output
+    doc = json.loads(out.read_text())
+    assert doc["schema_version"] == 1
+    assert doc["summary"]["tested"] == 52  # the paper's Table 1 for the phone
+    assert doc["summary"]["force_closure"] == len(doc["grasps"]) > 0
+    shown = runner.invoke(app, ["show", str(out)])
+    assert shown.exit_code == 0 and "Top" in shown.output
+
+
+def test_unknown_example_is_a_one_line_error() -> None:
+    r = runner.invoke(app, ["plan", "--example", "teapot"])
+    assert r.exit_code == 2
+    assert "expected one of mug, phone, flask, airplane" in r.output
+
+
+def test_bad_density_is_an_error() -> None:
+    r = runner.invoke(app, ["plan", "--example", "mug", "--density", "ultra"])
+    assert r.exit_code == 2
+    assert "--density: expected one of coarse, default, fine" in r.output
+
+
+def test_bad_scene_file_names_the_field(tmp_path: Path) -> None:
+    p = tmp_path / "s.yaml"
+    p.write_text("object:\n  example: mug\n  mass: -1\n")
+    r = runner.invoke(app, ["plan", str(p)])
+    assert r.exit_code == 2
+    assert "object.mass: must be > 0" in r.output
+
+
+def test_candidates_lists_the_generated_starts() -> None:
+    r = runner.invoke(app, ["candidates", "--example", "mug"])
+    assert r.exit_code == 0
+    assert "68 candidates" in r.output
