@@ -176,26 +176,25 @@ def _grasp_from(d: dict[str, Any], index: int, outcome: str, backoff: int) -> Gr
     )
 
 
+def _candidate_from(c: dict[str, Any], i: int) -> CandidateResult:
+    g = c.get("grasp")
+    backoff = int(c["backoff_steps"])
+    return CandidateResult(
+        index=i,
+        primitive=int(c["primitive"]),
+        preshape=c["preshape"],
+        start_position=_t(c["start"]["position"]),  # type: ignore[arg-type]
+        approach=_t(c["start"]["approach"]),  # type: ignore[arg-type]
+        thumb=_t(c["start"]["thumb"]),  # type: ignore[arg-type]
+        outcome=c["outcome"],
+        backoff_steps=backoff,
+        grasp=None if g is None else _grasp_from(g, i, c["outcome"], backoff),
+    )
+
+
 def from_core(raw: dict[str, Any], scene: dict[str, Any]) -> PlanResult:
     """Build a PlanResult from the dict the compiled core returns."""
-    cands = []
-    for i, c in enumerate(raw["candidates"]):
-        g = c.get("grasp")
-        cands.append(
-            CandidateResult(
-                index=i,
-                primitive=int(c["primitive"]),
-                preshape=c["preshape"],
-                start_position=_t(c["start"]["position"]),  # type: ignore[arg-type]
-                approach=_t(c["start"]["approach"]),  # type: ignore[arg-type]
-                thumb=_t(c["start"]["thumb"]),  # type: ignore[arg-type]
-                outcome=c["outcome"],
-                backoff_steps=int(c["backoff_steps"]),
-                grasp=None
-                if g is None
-                else _grasp_from(g, i, c["outcome"], int(c["backoff_steps"])),
-            )
-        )
+    cands = [_candidate_from(c, i) for i, c in enumerate(raw["candidates"])]
     grasps = tuple(cands[i].grasp for i in raw["ranking"] if cands[i].grasp is not None)
     s = raw["summary"]
     summary = PlanSummary(
@@ -212,25 +211,7 @@ def from_dict(doc: dict[str, Any], *, source: str = "<dict>") -> PlanResult:
             raise ResultsError(
                 f"{source}: schema_version: expected {SCHEMA_VERSION}, got {version!r}"
             )
-        cands = []
-        for c in doc["candidates"]:
-            g = c.get("grasp")
-            i = int(c["index"])
-            cands.append(
-                CandidateResult(
-                    index=i,
-                    primitive=int(c["primitive"]),
-                    preshape=c["preshape"],
-                    start_position=_t(c["start"]["position"]),  # type: ignore[arg-type]
-                    approach=_t(c["start"]["approach"]),  # type: ignore[arg-type]
-                    thumb=_t(c["start"]["thumb"]),  # type: ignore[arg-type]
-                    outcome=c["outcome"],
-                    backoff_steps=int(c["backoff_steps"]),
-                    grasp=None
-                    if g is None
-                    else _grasp_from(g, i, c["outcome"], int(c["backoff_steps"])),
-                )
-            )
+        cands = [_candidate_from(c, int(c["index"])) for c in doc["candidates"]]
         grasps = tuple(
             _grasp_from(g, int(g["candidate"]), g["outcome"], int(g["backoff_steps"]))
             for g in doc["grasps"]
