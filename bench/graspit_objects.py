@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
+
 from primgrasp.scene import GraspObject, Primitive, Scene
 
 DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "graspit-objects"

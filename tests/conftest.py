@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 import trimesh
+
 from primgrasp.scene import GraspObject, Primitive, Scene, mass_properties
 
 GRASPIT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "graspit-objects"

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-import primgrasp as pg
 import pytest
+
+import primgrasp as pg
 from conftest import box_scene, cylinder_scene
 from primgrasp.results import from_dict
 

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from primgrasp import quality
 from scipy.spatial import ConvexHull, QhullError
+
+from primgrasp import quality
 
 
 def qhull_epsilon(w: np.ndarray) -> float | None:

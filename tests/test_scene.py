@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import primgrasp as pg
 import pytest
 import trimesh
 import yaml
+
+import primgrasp as pg
 
 
 def write(tmp_path: Path, doc: object, mesh: bool = True) -> Path:
