@@ -56,6 +56,19 @@ pub struct RawContact {
     pub distance: f64,
 }
 
+/// The clearance of a link: distance to the nearest body (exact below the threshold it was
+/// asked with, a lower bound above), which body, and where.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clearance {
+    /// Distance (m); 0 when overlapping.
+    pub distance: f64,
+    /// The nearest body, if any.
+    pub body: Option<BodyKind>,
+    /// The closest points (on the link, on the body) in the plan frame, when the distance is
+    /// exact and positive.
+    pub witness: Option<(Pt3, Pt3)>,
+}
+
 /// The bodies of a scene with their query structures.
 #[derive(Clone)]
 pub struct World {
@@ -77,7 +90,8 @@ impl World {
         })
     }
 
-    /// The clearance of `link` at `pose`: the smallest distance to any body, and that body.
+    /// The clearance of `link` at `pose`: the smallest distance to any body, that body, and the
+    /// closest points when the distance is exact.
     ///
     /// Exact when it is below `exact_below` (m); above, it may be any lower bound of the true
     /// distance that is itself above `exact_below`. A body's convex hull contains the body, so
@@ -86,8 +100,8 @@ impl World {
     /// conservative advancement cheap. The polytope used is the body's 26-DOP (see
     /// [`dop26_vertices`]): it contains the hull, so the bound still holds, and its few vertices
     /// keep each support-point search short.
-    pub fn clearance(&self, link: &Link, pose: &Pose, exact_below: f64) -> (f64, Option<BodyKind>) {
-        let mut best = (f64::INFINITY, None);
+    pub fn clearance(&self, link: &Link, pose: &Pose, exact_below: f64) -> Clearance {
+        let mut best = Clearance { distance: f64::INFINITY, body: None, witness: None };
         for p in &link.pieces {
             let pp = pose * p.local;
             for b in &self.bodies {
@@ -96,16 +110,20 @@ impl World {
                     Some(h) => query::distance(&pp, p.shape.as_ref(), &b.pose, h.as_ref()).unwrap_or(0.0),
                     None => f64::NEG_INFINITY,
                 };
-                if d <= exact_below && d < best.0 {
+                let mut witness = None;
+                if d <= exact_below && d < best.distance {
                     // Closest points within the margin prune every BVH node farther than it.
                     d = match query::closest_points(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref(), exact_below) {
                         Ok(ClosestPoints::Intersecting) | Err(_) => 0.0,
-                        Ok(ClosestPoints::WithinMargin(a, c)) => (a - c).norm(),
+                        Ok(ClosestPoints::WithinMargin(a, c)) => {
+                            witness = Some((a, c));
+                            (a - c).norm()
+                        }
                         Ok(ClosestPoints::Disjoint) => exact_below,
                     };
                 }
-                if d < best.0 {
-                    best = (d, Some(b.kind));
+                if d < best.distance {
+                    best = Clearance { distance: d, body: Some(b.kind), witness };
                 }
             }
         }

@@ -25,9 +25,9 @@
 //! stop, re-opens to the preshape, is rejected on collision, and closes again; up to
 //! `backoff_max_steps` (20) times, accepting the first grasp with quality > 0.
 
-use crate::collision::{BodyKind, World};
+use crate::collision::{BodyKind, Clearance, World};
 use crate::contacts::{find_contacts, ContactSettings, GraspContact};
-use crate::hand::{Hand, HandState, LinkId, Preshape};
+use crate::hand::{FingerFrames, Hand, HandState, LinkId, Preshape};
 use crate::math::{Pose, Vec3};
 use crate::quality::{ContactPoint, QualityMeasure, WrenchParams};
 
@@ -146,6 +146,33 @@ pub struct TrialContext<'a> {
     pub settings: SimSettings,
 }
 
+/// Velocity (m per rad) of the point `p` when the frame `axis` turns about its own z axis.
+fn rotation_velocity(axis: &Pose, p: &crate::math::Pt3) -> Vec3 {
+    (axis.rotation * Vec3::z()).cross(&(p.coords - axis.translation.vector))
+}
+
+/// The joint step that would close the gap `gap` between the closest points `(on link, on body)`
+/// if the link point kept its current velocity toward the body (a Newton step on the distance);
+/// `None` when the point is not approaching.
+fn newton_step(witness: &(crate::math::Pt3, crate::math::Pt3), gap: f64, velocity: impl Fn(&crate::math::Pt3) -> Vec3) -> Option<f64> {
+    let (a, c) = witness;
+    let n = (c - a).try_normalize(1e-15)?;
+    let rate = velocity(a).dot(&n);
+    (rate > 1e-9).then(|| gap / rate)
+}
+
+/// The step taken: the safe one, lengthened toward the Newton estimate by at most a factor of
+/// `ACCELERATION`. A lengthened step moves the link at most `ACCELERATION` times the clearance,
+/// far less than any link's thickness, so it cannot pass through a body unseen: an overlap is
+/// found by the next clearance query and the step is taken back.
+fn accelerated_step(safe: f64, newton: Option<f64>) -> f64 {
+    const ACCELERATION: f64 = 2.0;
+    match newton {
+        Some(n) if n > safe => n.min(ACCELERATION * safe),
+        _ => safe,
+    }
+}
+
 /// Per-finger constants of the closing bound.
 struct FingerBounds {
     /// Largest distance of the proximal link from the proximal axis.
@@ -205,14 +232,26 @@ impl TrialContext<'_> {
         let target = 0.5 * s.gap;
         // Phase 1: proximal and distal move together through the coupling.
         let mut breakaway = false;
+        let mut undo: Option<(f64, f64)> = None;
         for _ in 0..s.max_close_iterations {
             let fr = self.hand.finger_frames(f, st);
-            let (dd, bd) = self.world.clearance(&finger.distal_link, &(palm * fr.distal), s.exact_clearance);
-            if dd <= s.gap {
-                return FingerStop::Contact { link: LinkId::Distal(f), body: bd.unwrap_or(BodyKind::Object) };
+            let cd = self.world.clearance(&finger.distal_link, &(palm * fr.distal), s.exact_clearance);
+            let cp = self.world.clearance(&finger.proximal_link, &(palm * fr.proximal), s.exact_clearance);
+            // An accelerated step that overlapped a body is taken back and replaced by a safe one.
+            if let (Some((p0, d0)), true) = (undo, cd.distance <= 0.0 || cp.distance <= 0.0) {
+                st.proximal[f] = p0;
+                st.distal[f] = d0;
+                undo = None;
+                let fr0 = self.hand.finger_frames(f, st);
+                let dq = self.safe_phase1_step(f, palm, &fr0, &b, target);
+                st.proximal[f] += dq.min(finger.proximal.upper - st.proximal[f]);
+                st.distal[f] = finger.distal.clamp(st.distal[f] + finger.distal_ratio * dq);
+                continue;
             }
-            let (dp, _) = self.world.clearance(&finger.proximal_link, &(palm * fr.proximal), s.exact_clearance);
-            if dp <= s.gap {
+            if cd.distance <= s.gap {
+                return FingerStop::Contact { link: LinkId::Distal(f), body: cd.body.unwrap_or(BodyKind::Object) };
+            }
+            if cp.distance <= s.gap {
                 breakaway = true;
                 break;
             }
@@ -220,33 +259,93 @@ impl TrialContext<'_> {
             if room <= 1e-12 {
                 return FingerStop::Limit;
             }
-            // The distal link's farthest point from the proximal axis, at this state.
-            let distal_in_base = fr.before_proximal.inv_mul(&fr.distal);
-            let r_dp = finger.distal_link.vertices().map(|v| (distal_in_base * v).coords.xy().norm()).fold(0.0, f64::max);
-            let bound_d = r_dp.min(b.r_distal_about_proximal) + finger.distal_ratio * b.r_distal;
-            let dq = ((dp - target) / b.r_proximal).min((dd - target) / bound_d).min(room);
-            st.proximal[f] += dq;
-            st.distal[f] = finger.distal.clamp(st.distal[f] + finger.distal_ratio * dq);
+            let (dq, accelerated) = self.phase1_step_from(f, palm, &fr, &b, target, &cp, &cd);
+            undo = accelerated.then_some((st.proximal[f], st.distal[f]));
+            st.proximal[f] += dq.min(room);
+            st.distal[f] = finger.distal.clamp(st.distal[f] + finger.distal_ratio * dq.min(room));
         }
         if !breakaway {
             return FingerStop::Limit;
         }
         // Phase 2 (breakaway): the distal joint closes alone.
         let mut last_body = BodyKind::Object;
+        let mut undo: Option<f64> = None;
         for _ in 0..s.max_close_iterations {
             let fr = self.hand.finger_frames(f, st);
-            let (dd, bd) = self.world.clearance(&finger.distal_link, &(palm * fr.distal), s.exact_clearance);
-            if dd <= s.gap {
-                return FingerStop::Contact { link: LinkId::Distal(f), body: bd.unwrap_or(BodyKind::Object) };
+            let distal_pose = palm * fr.distal;
+            let cd = self.world.clearance(&finger.distal_link, &distal_pose, s.exact_clearance);
+            if let (Some(d0), true) = (undo, cd.distance <= 0.0) {
+                st.distal[f] = d0;
+                undo = None;
+                let fr0 = self.hand.finger_frames(f, st);
+                let c0 = self.world.clearance(&finger.distal_link, &(palm * fr0.distal), s.exact_clearance);
+                st.distal[f] += ((c0.distance - target) / b.r_distal).max(0.0).min(finger.distal.upper - st.distal[f]);
+                continue;
             }
-            last_body = bd.unwrap_or(last_body);
+            if cd.distance <= s.gap {
+                return FingerStop::Contact { link: LinkId::Distal(f), body: cd.body.unwrap_or(BodyKind::Object) };
+            }
+            last_body = cd.body.unwrap_or(last_body);
             let room = finger.distal.upper - st.distal[f];
             if room <= 1e-12 {
                 return FingerStop::Contact { link: LinkId::Proximal(f), body: last_body };
             }
-            st.distal[f] += ((dd - target) / b.r_distal).min(room);
+            let safe = (cd.distance - target) / b.r_distal;
+            let axis = palm * fr.proximal;
+            let newton = cd.witness.and_then(|w| newton_step(&w, cd.distance - target, |p| rotation_velocity(&axis, p)));
+            let dq = accelerated_step(safe, newton);
+            undo = (dq > safe).then_some(st.distal[f]);
+            st.distal[f] += dq.min(room);
         }
         FingerStop::Contact { link: LinkId::Proximal(f), body: last_body }
+    }
+
+    /// The safe (conservative-advancement) phase-1 step from the clearances at `fr`.
+    fn safe_phase1_step(&self, f: usize, palm: &Pose, fr: &FingerFrames, b: &FingerBounds, target: f64) -> f64 {
+        let finger = &self.hand.fingers[f];
+        let s = &self.settings;
+        let cd = self.world.clearance(&finger.distal_link, &(palm * fr.distal), s.exact_clearance);
+        let cp = self.world.clearance(&finger.proximal_link, &(palm * fr.proximal), s.exact_clearance);
+        self.phase1_bounds(f, fr, b, target, &cp, &cd).0.max(0.0)
+    }
+
+    /// The safe step and the per-link limits of phase 1.
+    fn phase1_bounds(&self, f: usize, fr: &FingerFrames, b: &FingerBounds, target: f64, cp: &Clearance, cd: &Clearance) -> (f64, f64) {
+        let finger = &self.hand.fingers[f];
+        // The distal link's farthest point from the proximal axis, at this state.
+        let distal_in_base = fr.before_proximal.inv_mul(&fr.distal);
+        let r_dp = finger.distal_link.vertices().map(|v| (distal_in_base * v).coords.xy().norm()).fold(0.0, f64::max);
+        let bound_d = r_dp.min(b.r_distal_about_proximal) + finger.distal_ratio * b.r_distal;
+        let safe_p = (cp.distance - target) / b.r_proximal;
+        let safe_d = (cd.distance - target) / bound_d;
+        (safe_p.min(safe_d), bound_d)
+    }
+
+    /// The phase-1 step: the safe step, or up to twice it when the closest points predict that
+    /// a longer one still stops short of contact. Returns the step and whether it is longer than
+    /// the safe one (and so must be checked).
+    #[allow(clippy::too_many_arguments)]
+    fn phase1_step_from(&self, f: usize, palm: &Pose, fr: &FingerFrames, b: &FingerBounds, target: f64, cp: &Clearance, cd: &Clearance) -> (f64, bool) {
+        let finger = &self.hand.fingers[f];
+        let (safe, bound_d) = self.phase1_bounds(f, fr, b, target, cp, cd);
+        let ax_p = palm * fr.before_proximal;
+        let ax_d = palm * fr.proximal;
+        let ratio = finger.distal_ratio;
+        let newton_p = match cp.witness {
+            Some(w) => newton_step(&w, cp.distance - target, |p| rotation_velocity(&ax_p, p)),
+            None => Some((cp.distance - target) / b.r_proximal),
+        };
+        let newton_d = match cd.witness {
+            Some(w) => newton_step(&w, cd.distance - target, |p| rotation_velocity(&ax_p, p) + rotation_velocity(&ax_d, p) * ratio),
+            None => Some((cd.distance - target) / bound_d),
+        };
+        let newton = match (newton_p, newton_d) {
+            (Some(a), Some(c)) => Some(a.min(c)),
+            (Some(a), None) | (None, Some(a)) => Some(a),
+            (None, None) => None,
+        };
+        let dq = accelerated_step(safe, newton);
+        (dq, dq > safe)
     }
 
     /// Contacts and quality of the hand at `palm` and `state`.

@@ -1,0 +1,114 @@
+//! Closing with breakaway, approach, and the no-penetration guarantee, on analytic worlds.
+
+mod common;
+
+use std::sync::Arc;
+
+use parry3d_f64::shape::TriMesh;
+use primgrasp_core::collision::{mesh_body, BodyKind, World};
+use primgrasp_core::hand::{barrett_bh8, LinkId, Preshape};
+use primgrasp_core::math::{Pose, Pt3, Vec3};
+use primgrasp_core::quality::{QualityMeasure, WrenchParams};
+use primgrasp_core::simulate::{FingerStop, SimSettings, TrialContext};
+
+fn world_with_box(size: [f64; 3], pose: Pose) -> World {
+    let (v, t) = common::box_mesh(size);
+    let mesh = Arc::new(TriMesh::new(v, t).unwrap());
+    World { bodies: vec![mesh_body(BodyKind::Object, mesh, None, pose)] }
+}
+
+fn ctx<'a>(hand: &'a primgrasp_core::hand::Hand, world: &'a World, friction: &'a (dyn Fn(LinkId, BodyKind) -> f64 + Sync)) -> TrialContext<'a> {
+    TrialContext {
+        hand,
+        world,
+        friction,
+        wrench_params: WrenchParams::new(Pt3::origin(), 0.1),
+        measure: QualityMeasure::EpsilonL1,
+        settings: SimSettings { max_approach: 0.3, ..SimSettings::default() },
+    }
+}
+
+#[test]
+fn a_blocked_proximal_link_lets_the_distal_close_alone() {
+    // A slab above finger 2's proximal link, 35 mm out from its joint (palm y = 50 mm): the
+    // proximal link hits it first, then the distal link keeps curling (breakaway).
+    let hand = barrett_bh8();
+    let world = world_with_box([0.04, 0.02, 0.01], Pose::translation(-0.025, 0.085, 0.030));
+    let mu = |_: LinkId, _: BodyKind| 0.3;
+    let c = ctx(&hand, &world, &mu);
+    let open = hand.open_state(Preshape::Cylindrical.spread());
+    let (st, stops) = c.close(&Pose::identity(), &open);
+    let f = 1;
+    let coupled = st.proximal[f] / 3.0;
+    assert!(st.proximal[f] > 0.05 && st.proximal[f] < 1.5, "proximal stopped by the slab: {}", st.proximal[f]);
+    assert!(st.distal[f] > coupled + 0.05, "distal {} beyond coupling {}", st.distal[f], coupled);
+    assert!(matches!(stops[f], FingerStop::Contact { .. }), "{:?}", stops[f]);
+    // The proximal link rests within the contact gap of the slab, without overlapping it.
+    let fr = hand.finger_frames(f, &st);
+    let d = world.clearance(&hand.fingers[f].proximal_link, &fr.proximal, 0.01).distance;
+    assert!(d > 0.0 && d <= c.settings.gap, "proximal clearance {d}");
+    // Fingers that touch nothing close to their joint limits.
+    assert_eq!(stops[0], FingerStop::Limit);
+    assert!((st.proximal[0] - hand.fingers[0].proximal.upper).abs() < 1e-12);
+}
+
+#[test]
+fn a_distal_contact_stops_the_whole_finger_on_the_coupling() {
+    // A tall box in front of finger 2's tip: the distal link touches first.
+    let hand = barrett_bh8();
+    let world = world_with_box([0.04, 0.02, 0.2], Pose::translation(-0.025, 0.13, 0.15));
+    let mu = |_: LinkId, _: BodyKind| 0.3;
+    let c = ctx(&hand, &world, &mu);
+    let (st, stops) = c.close(&Pose::identity(), &hand.open_state(0.0));
+    assert_eq!(stops[1], FingerStop::Contact { link: LinkId::Distal(1), body: BodyKind::Object });
+    assert!((st.distal[1] - st.proximal[1] / 3.0).abs() < 1e-12);
+    let fr = hand.finger_frames(1, &st);
+    let d = world.clearance(&hand.fingers[1].distal_link, &fr.distal, 0.01).distance;
+    assert!(d > 0.0 && d <= c.settings.gap, "distal clearance {d}");
+}
+
+#[test]
+fn approach_stops_within_the_gap_of_the_object() {
+    let hand = barrett_bh8();
+    let world = world_with_box([0.5, 0.5, 0.1], Pose::translation(0.0, 0.0, 0.2));
+    let mu = |_: LinkId, _: BodyKind| 0.3;
+    let c = ctx(&hand, &world, &mu);
+    let open = hand.open_state(0.0);
+    let (stop, travel) = c.approach(&Pose::identity(), &open);
+    // The box's face is at z = 0.15: the hand stops with its highest point one gap below it.
+    let top = hand
+        .link_poses(&open)
+        .into_iter()
+        .flat_map(|(id, pose)| hand.link(id).vertices().map(move |v| (pose * v).z).collect::<Vec<_>>())
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!((travel - (0.15 - top - c.settings.gap)).abs() < 1e-6, "travel {travel}, top {top}");
+    assert!(!c.hand_collides(&stop, &open));
+    let back = Pose::from_parts((stop.translation.vector + Vec3::z() * 1e-3).into(), stop.rotation);
+    assert!(c.hand_collides(&back, &open), "1 mm further must collide");
+}
+
+#[test]
+fn no_trial_ends_overlapping_the_object() {
+    let scene = common::cylinder_scene(0.035, 0.12, "glass");
+    let r = primgrasp_core::plan::plan(&scene, &Default::default(), &std::sync::atomic::AtomicUsize::new(0)).unwrap();
+    let world = World { bodies: vec![mesh_body(BodyKind::Object, scene.object.mesh.clone(), scene.object.solid.clone(), Pose::identity())] };
+    let mu = |_: LinkId, _: BodyKind| 0.2;
+    let c = ctx(&scene.hand, &world, &mu);
+    for t in &r.trials {
+        if let Some(g) = &t.grasp {
+            assert!(!c.hand_collides(&g.palm_pose, &g.joints), "a grasp overlaps the object");
+        }
+    }
+}
+
+#[test]
+fn plans_are_identical_for_any_thread_count() {
+    let scene = common::box_scene([0.06, 0.05, 0.2], "plastic");
+    let run = |threads| {
+        let o = primgrasp_core::plan::PlanOptions { threads, ..Default::default() };
+        primgrasp_core::plan::plan(&scene, &o, &std::sync::atomic::AtomicUsize::new(0)).unwrap()
+    };
+    let (a, b) = (run(1), run(3));
+    assert_eq!(a.ranking, b.ranking);
+    assert_eq!(a.trials, b.trials);
+}
