@@ -14,6 +14,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
+
 from primgrasp import _core
 from primgrasp.results import PlanResult, from_core
 from primgrasp.scene import Primitive, Scene, SceneError, object_arrays
@@ -55,6 +57,22 @@ def scene_summary(scene: Scene) -> dict[str, Any]:
         },
         "hand": {"name": scene.hand, "materials": dict(scene.hand_materials)},
         "friction": [list(f) for f in scene.friction],
+        "workcell": {
+            "object_pose": {
+                "position": list(scene.workcell.object_position),
+                "wxyz": list(scene.workcell.object_wxyz),
+            },
+            "obstacles": [ob.describe() for ob in scene.workcell.obstacles],
+            "arm": None
+            if scene.workcell.arm is None
+            else {
+                "name": scene.workcell.arm.name,
+                "base": {
+                    "position": list(scene.workcell.arm.position),
+                    "wxyz": list(scene.workcell.arm.wxyz),
+                },
+            },
+        },
     }
 
 
@@ -84,6 +102,7 @@ def plan(
     if threads < 0:
         raise SceneError(f"threads: must be >= 0, got {threads}")
     o = scene.object
+    w = scene.workcell
     v, f = object_arrays(o)
     overrides = [_sampling_arg(p) for p in o.primitives]
     raw = _core.plan(
@@ -99,6 +118,19 @@ def plan(
         friction_edges=friction_edges if friction_edges is not None else scene.friction_edges,
         link_materials=sorted(scene.hand_materials.items(), key=lambda kv: kv[0] != "*"),
         friction_pairs=list(scene.friction),
+        object_pose=(list(w.object_position), list(w.object_wxyz)),
+        obstacles=[
+            (
+                ob.name,
+                np.ascontiguousarray(ob.mesh.vertices, dtype=np.float64),
+                np.ascontiguousarray(ob.mesh.faces, dtype=np.int64),
+                list(ob.position),
+                list(ob.wxyz),
+                ob.material,
+            )
+            for ob in w.obstacles
+        ],
+        arm=None if w.arm is None else (w.arm.name, list(w.arm.position), list(w.arm.wxyz)),
         progress=progress,
     )
     return from_core(raw, scene_summary(scene))

@@ -48,6 +48,7 @@ class Grasp:
     outcome: str
     backoff_steps: int
     link_poses: dict[str, tuple[tuple[float, ...], tuple[float, ...]]]
+    arm_joints: tuple[float, ...] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """The schema form of this grasp."""
@@ -71,6 +72,7 @@ class Grasp:
             "link_poses": {
                 k: {"position": list(p), "wxyz": list(q)} for k, (p, q) in self.link_poses.items()
             },
+            "arm_joints": None if self.arm_joints is None else list(self.arm_joints),
         }
 
 
@@ -173,6 +175,7 @@ def _grasp_from(d: dict[str, Any], index: int, outcome: str, backoff: int) -> Gr
         link_poses={
             k: (_t(v["position"]), _t(v["wxyz"])) for k, v in d.get("link_poses", {}).items()
         },
+        arm_joints=None if d.get("arm_joints") is None else _t(d["arm_joints"]),
     )
 
 

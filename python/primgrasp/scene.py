@@ -23,6 +23,7 @@ import trimesh
 import yaml
 
 from primgrasp.typed import DENSITIES, PRIMITIVE_TYPES
+from primgrasp.workcell import Workcell, parse_workcell
 
 SCENE_SCHEMA_VERSION = 1
 HAND_LINKS: tuple[str, ...] = (
@@ -117,7 +118,8 @@ class GraspObject:
 
 @dataclass(frozen=True)
 class Scene:
-    """Everything a plan reads: object, hand link materials, extra friction pairs.
+    """Everything a plan reads: object, hand link materials, extra friction pairs, and the
+    workcell (obstacles, table, the object's world pose, the arm; empty for an isolated object).
 
     ``hand_materials`` maps a link name (see ``HAND_LINKS``) or ``"*"`` (every link) to a
     material; ``friction`` adds or overrides (material, material, mu) pairs of the default table.
@@ -130,6 +132,7 @@ class Scene:
     density: str = "default"
     friction_edges: int = 8
     source: str = "<memory>"
+    workcell: Workcell = field(default_factory=Workcell)
 
 
 class _Reader:
@@ -292,7 +295,11 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
     """Validate a parsed scene document (the YAML schema) and build the Scene."""
     r = _Reader(source)
     top = r.mapping(doc, "scene")
-    r.unknown_keys(top, ("schema_version", "object", "hand", "friction", "planner"), "")
+    r.unknown_keys(
+        top,
+        ("schema_version", "object", "hand", "friction", "planner", "obstacles", "table", "arm"),
+        "",
+    )
     version = top.get("schema_version", SCENE_SCHEMA_VERSION)
     if version != SCENE_SCHEMA_VERSION:
         raise r.fail("schema_version", f"expected {SCENE_SCHEMA_VERSION}, got {version!r}")
@@ -301,7 +308,18 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
     o = r.mapping(top["object"], "object")
     r.unknown_keys(
         o,
-        ("name", "mesh", "example", "scale", "material", "mass", "density", "cog", "primitives"),
+        (
+            "name",
+            "mesh",
+            "example",
+            "scale",
+            "material",
+            "mass",
+            "density",
+            "cog",
+            "primitives",
+            "pose",
+        ),
         "object",
     )
     base = base_dir or Path.cwd()
@@ -410,7 +428,8 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
     edges = r.integer(p.get("friction_edges", 8), "planner.friction_edges")
     if edges < 3:
         raise r.fail("planner.friction_edges", f"must be >= 3, got {edges}")
-    return Scene(obj, "barrett_bh8", mats, tuple(pairs), density, edges, source)
+    workcell = parse_workcell(r, dict(top), dict(o), base)
+    return Scene(obj, "barrett_bh8", mats, tuple(pairs), density, edges, source, workcell)
 
 
 def load_scene(path: str | Path) -> Scene:
@@ -428,11 +447,17 @@ def load_scene(path: str | Path) -> Scene:
 
 
 def example_scene(name: str) -> Scene:
-    """The scene of a built-in example object (``mug``, ``phone``, ``flask``, ``airplane``)."""
-    from primgrasp.examples import EXAMPLES
+    """The scene of a built-in example: an isolated object (``mug``, ``phone``, ``flask``,
+    ``airplane``) or the same object in the paper's workcell (``mug-workcell``, ...)."""
+    from primgrasp.examples import EXAMPLES, example_object
+    from primgrasp.examples.workcells import WORKCELL_EXAMPLES, workcell_doc
 
+    if name in WORKCELL_EXAMPLES:
+        bounds = example_object(name.removesuffix("-workcell")).mesh.bounds
+        return scene_from_dict(workcell_doc(name, bounds), source=f"example:{name}")
     if name not in EXAMPLES:
-        raise SceneError(f"--example: expected one of {', '.join(EXAMPLES)}, got {name!r}")
+        names = ", ".join((*EXAMPLES, *WORKCELL_EXAMPLES))
+        raise SceneError(f"--example: expected one of {names}, got {name!r}")
     return scene_from_dict({"object": {"example": name}}, source=f"example:{name}")
 
 

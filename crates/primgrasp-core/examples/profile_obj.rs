@@ -25,7 +25,7 @@ fn main() {
     let pose = Pose::translation(n[2], n[3], n[4]) * Pose::rotation(nalgebra::Vector3::x() * (-std::f64::consts::FRAC_PI_2));
     let prim = Primitive { shape: PrimitiveShape::Cylinder { radius: n[0], height: n[1] }, pose };
     let object = GraspObject::new("obj", v, t, vec![prim], "glass", 0.2, Pt3::new(n[2], n[3], n[4])).unwrap();
-    let scene = Scene { hand: barrett_bh8(), object, friction: FrictionTable::default() };
+    let scene = Scene::isolated(barrett_bh8(), object, FrictionTable::default());
     for _ in 0..3 {
         let t0 = std::time::Instant::now();
         let r = plan(&scene, &PlanOptions { threads: 1, ..Default::default() }, &AtomicUsize::new(0)).unwrap();

@@ -10,6 +10,7 @@
 //! Units are SI everywhere: metres, radians, kilograms. Quaternions are (w, x, y, z).
 //! Poses are [`nalgebra::Isometry3<f64>`] mapping local coordinates to the parent frame.
 
+pub mod arm;
 pub mod collision;
 pub mod contacts;
 pub mod hand;
@@ -21,6 +22,7 @@ pub mod plan;
 pub mod primitives;
 pub mod quality;
 pub mod simulate;
+pub mod workcell;
 
 pub use nalgebra;
 pub use parry3d_f64 as parry;

@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::collision::{mesh_body, BodyKind, World};
+use crate::collision::BodyKind;
 use crate::hand::{Hand, LinkId};
 use crate::material::{FrictionTable, UnknownMaterialPair};
 use crate::object::GraspObject;
@@ -19,6 +19,7 @@ use crate::primitives::sampling::{Density, SamplingError, SamplingParams};
 use crate::primitives::Candidate;
 use crate::quality::{QualityMeasure, WrenchParams};
 use crate::simulate::{Outcome, SimSettings, TrialContext, TrialResult};
+use crate::workcell::Workcell;
 
 /// Everything a plan reads: fixed during the plan.
 #[derive(Clone, Debug)]
@@ -29,6 +30,15 @@ pub struct Scene {
     pub object: GraspObject,
     /// Friction coefficients by material pair.
     pub friction: FrictionTable,
+    /// Obstacles, the object's world pose and the arm (default: the isolated object).
+    pub workcell: Workcell,
+}
+
+impl Scene {
+    /// An isolated object: no obstacle, no arm.
+    pub fn isolated(hand: Hand, object: GraspObject, friction: FrictionTable) -> Self {
+        Self { hand, object, friction, workcell: Workcell::default() }
+    }
 }
 
 /// Options of a plan.
@@ -100,14 +110,18 @@ pub struct PlanResult {
     pub summary: PlanSummary,
 }
 
-fn friction_lookup(scene: &Scene) -> Result<Vec<(LinkId, f64)>, UnknownMaterialPair> {
+/// The friction coefficient of every (link, body) pair, looked up once per plan.
+fn friction_lookup(scene: &Scene) -> Result<Vec<(LinkId, BodyKind, f64)>, UnknownMaterialPair> {
     let state = scene.hand.open_state(0.0);
-    scene
-        .hand
-        .link_poses(&state)
-        .into_iter()
-        .map(|(id, _)| Ok((id, scene.friction.get(&scene.hand.link(id).material, &scene.object.material)?)))
-        .collect()
+    let mut bodies = vec![(BodyKind::Object, scene.object.material.as_str())];
+    bodies.extend(scene.workcell.obstacles.iter().enumerate().map(|(i, o)| (BodyKind::Obstacle(i), o.material.as_str())));
+    let mut out = Vec::new();
+    for (id, _) in scene.hand.link_poses(&state) {
+        for &(body, material) in &bodies {
+            out.push((id, body, scene.friction.get(&scene.hand.link(id).material, material)?));
+        }
+    }
+    Ok(out)
 }
 
 /// Generate the candidates of `scene` for `options` (paper section 4).
@@ -133,12 +147,10 @@ pub fn plan(scene: &Scene, options: &PlanOptions, progress: &AtomicUsize) -> Res
     let candidates = candidates(scene, options)?;
     let frictions = friction_lookup(scene)?;
     let friction = move |link: LinkId, body: BodyKind| -> f64 {
-        match body {
-            BodyKind::Object => frictions.iter().find(|(id, _)| *id == link).map_or(0.0, |(_, mu)| *mu),
-            BodyKind::Obstacle(_) => 0.0,
-        }
+        frictions.iter().find(|(id, b, _)| *id == link && *b == body).map_or(0.0, |(_, _, mu)| *mu)
     };
-    let world = World { bodies: vec![mesh_body(BodyKind::Object, scene.object.mesh.clone(), scene.object.solid.clone(), crate::math::Pose::identity())] };
+    let world = scene.workcell.world(&scene.object);
+    let reach = |palm: &crate::math::Pose| scene.workcell.reach(&world, palm);
     let mut sim = options.sim;
     if !sim.max_approach.is_finite() {
         sim.max_approach = START_DISTANCE + 2.0 * scene.object.bounding_radius();
@@ -150,6 +162,7 @@ pub fn plan(scene: &Scene, options: &PlanOptions, progress: &AtomicUsize) -> Res
         wrench_params: WrenchParams::new(scene.object.cog, scene.object.max_radius).with_edges(options.friction_edges),
         measure: QualityMeasure::EpsilonL1,
         settings: sim,
+        reach: if scene.workcell.arm.is_some() { Some(&reach) } else { None },
     };
     let run = |c: &Candidate| {
         let r = ctx.run(&c.hand_pose(), c.preshape);

@@ -83,11 +83,16 @@ pub enum Outcome {
     NoContact,
     /// The object is touched but no back-off step gives quality > 0.
     NotForceClosure,
+    /// No collision-free arm configuration reaches the start or the approach stop.
+    Unreachable,
+    /// The retries ran out with the fingers stopped by an obstacle.
+    BlockedByObstacle,
 }
 
 impl Outcome {
     /// Every outcome, in a fixed order.
-    pub const ALL: [Outcome; 4] = [Self::Ok, Self::StartCollision, Self::NoContact, Self::NotForceClosure];
+    pub const ALL: [Outcome; 6] =
+        [Self::Ok, Self::StartCollision, Self::NoContact, Self::NotForceClosure, Self::Unreachable, Self::BlockedByObstacle];
 
     /// The snake_case name used in results files.
     pub fn name(self) -> &'static str {
@@ -96,6 +101,8 @@ impl Outcome {
             Self::StartCollision => "start_collision",
             Self::NoContact => "no_contact",
             Self::NotForceClosure => "not_force_closure",
+            Self::Unreachable => "unreachable",
+            Self::BlockedByObstacle => "blocked_by_obstacle",
         }
     }
 }
@@ -113,6 +120,8 @@ pub struct GraspState {
     pub quality: f64,
     /// Why each finger stopped.
     pub finger_stops: Vec<FingerStop>,
+    /// The arm's joint values (rad) at this pose, when the scene has an arm.
+    pub arm_joints: Option<Vec<f64>>,
 }
 
 /// The result of testing one candidate.
@@ -144,6 +153,9 @@ pub struct TrialContext<'a> {
     pub measure: QualityMeasure,
     /// Settings.
     pub settings: SimSettings,
+    /// With an arm: the collision-free arm configuration (nearest home) that puts the palm at a
+    /// pose, or `None` when no configuration does.
+    pub reach: Option<&'a (dyn Fn(&Pose) -> Option<Vec<f64>> + Sync)>,
 }
 
 /// Velocity (m per rad) of the point `p` when the frame `axis` turns about its own z axis.
@@ -357,28 +369,47 @@ impl TrialContext<'_> {
             .map(|c| ContactPoint::new(c.point, c.normal, c.friction))
             .collect();
         let quality = if on_object.is_empty() { 0.0 } else { self.measure.evaluate(&on_object, &self.wrench_params) };
-        GraspState { palm_pose: *palm, joints: state, contacts, quality, finger_stops }
+        GraspState { palm_pose: *palm, joints: state, contacts, quality, finger_stops, arm_joints: None }
     }
 
     /// Test one candidate starting at palm pose `start` with `preshape` (paper section 5).
+    ///
+    /// With an arm, every stop of the hand (the start, the approach stop, each back-off step)
+    /// must be reachable by a collision-free arm configuration: an unreachable start or
+    /// approach stop rejects the candidate (`Unreachable`), an unreachable back-off step ends
+    /// the retries. When the retries run out and some closing had a finger stopped by an
+    /// obstacle, the candidate is `BlockedByObstacle`.
     pub fn run(&self, start: &Pose, preshape: Preshape) -> TrialResult {
+        let reject = |outcome| TrialResult { outcome, backoff_steps: 0, approach_distance: 0.0, grasp: None };
         let open = self.hand.open_state(preshape.spread());
+        if self.reach.is_some() && self.arm_joints(start).is_none() {
+            return reject(Outcome::Unreachable);
+        }
         if self.hand_collides(start, &open) {
-            return TrialResult { outcome: Outcome::StartCollision, backoff_steps: 0, approach_distance: 0.0, grasp: None };
+            return reject(Outcome::StartCollision);
         }
         let (stop, approach_distance) = self.approach(start, &open);
         let dir = stop.rotation * Vec3::z();
         let mut first: Option<GraspState> = None;
-        let mut touched = false;
+        let (mut touched, mut blocked) = (false, false);
         let mut tried = 0;
         for k in 0..=self.settings.backoff_max_steps {
             let palm = Pose::from_parts((stop.translation.vector - dir * (k as f64 * self.settings.backoff_step)).into(), stop.rotation);
             if k > 0 && self.hand_collides(&palm, &open) {
                 break;
             }
+            let arm_joints = self.arm_joints(&palm);
+            if self.reach.is_some() && arm_joints.is_none() {
+                if k == 0 {
+                    return TrialResult { outcome: Outcome::Unreachable, backoff_steps: 0, approach_distance, grasp: None };
+                }
+                break;
+            }
             tried = k;
             let (closed, stops) = self.close(&palm, &open);
-            let g = self.evaluate(&palm, closed, stops);
+            blocked |= stops.iter().any(|s| matches!(s, FingerStop::Contact { body: BodyKind::Obstacle(_), .. }));
+            let mut g = self.evaluate(&palm, closed, stops);
+            g.arm_joints = arm_joints;
             touched |= g.contacts.iter().any(|c| c.body == BodyKind::Object);
             if g.quality > 0.0 {
                 return TrialResult { outcome: Outcome::Ok, backoff_steps: k, approach_distance, grasp: Some(g) };
@@ -387,7 +418,18 @@ impl TrialContext<'_> {
                 first = Some(g);
             }
         }
-        let outcome = if touched { Outcome::NotForceClosure } else { Outcome::NoContact };
+        let outcome = if blocked {
+            Outcome::BlockedByObstacle
+        } else if touched {
+            Outcome::NotForceClosure
+        } else {
+            Outcome::NoContact
+        };
         TrialResult { outcome, backoff_steps: tried, approach_distance, grasp: first }
+    }
+
+    /// The arm configuration chosen for palm pose `palm`, when the scene has an arm.
+    fn arm_joints(&self, palm: &Pose) -> Option<Vec<f64>> {
+        self.reach.and_then(|r| r(palm))
     }
 }

@@ -25,6 +25,7 @@ fn ctx<'a>(hand: &'a primgrasp_core::hand::Hand, world: &'a World, friction: &'a
         wrench_params: WrenchParams::new(Pt3::origin(), 0.1),
         measure: QualityMeasure::EpsilonL1,
         settings: SimSettings { max_approach: 0.3, ..SimSettings::default() },
+        reach: None,
     }
 }
 

@@ -23,6 +23,45 @@ use primgrasp_core::primitives::sampling::{Density, SamplingParams};
 use primgrasp_core::primitives::{Candidate, Primitive, PrimitiveShape};
 use primgrasp_core::quality::{epsilon_l1, grasp_wrenches as core_grasp_wrenches, ContactPoint, WrenchParams};
 use primgrasp_core::simulate::GraspState;
+use primgrasp_core::workcell::{Obstacle, Workcell};
+
+/// An obstacle as Python passes it: (name, vertices (n, 3), triangles (m, 3), position, wxyz,
+/// material).
+type ObstacleArg<'py> = (String, PyReadonlyArray2<'py, f64>, PyReadonlyArray2<'py, i64>, [f64; 3], [f64; 4], String);
+
+fn triangles_from(a: &PyReadonlyArray2<i64>, n: usize, what: &str) -> PyResult<Vec<[u32; 3]>> {
+    let tris = a.as_array();
+    if tris.ncols() != 3 {
+        return Err(value_error(format!("{what}: expected shape (m, 3), got {:?}", tris.shape())));
+    }
+    let mut faces = Vec::with_capacity(tris.nrows());
+    for r in tris.rows() {
+        if r.iter().any(|&i| i < 0 || i >= n as i64) {
+            return Err(value_error(format!("{what}: index out of range 0..{n} in {:?}", r.to_vec())));
+        }
+        faces.push([r[0] as u32, r[1] as u32, r[2] as u32]);
+    }
+    Ok(faces)
+}
+
+fn build_workcell(object_pose: Option<([f64; 3], [f64; 4])>, obstacles: Vec<ObstacleArg<'_>>, arm: Option<(String, [f64; 3], [f64; 4])>) -> PyResult<Workcell> {
+    let mut w = Workcell::default();
+    if let Some((p, q)) = object_pose {
+        w.object_pose = pose_from_wxyz(p, q);
+    }
+    for (i, (name, v, t, p, q, material)) in obstacles.into_iter().enumerate() {
+        let verts = vertices_from(&v, &format!("obstacles[{i}].vertices"))?;
+        let faces = triangles_from(&t, verts.len(), &format!("obstacles[{i}].triangles"))?;
+        w.obstacles.push(Obstacle::new(&name, verts, faces, pose_from_wxyz(p, q), &material).map_err(value_error)?);
+    }
+    if let Some((name, p, q)) = arm {
+        if name != "puma560" {
+            return Err(value_error(format!("arm.name: expected puma560, got {name:?}")));
+        }
+        w.arm = Some(primgrasp_core::arm::puma560(pose_from_wxyz(p, q)));
+    }
+    Ok(w)
+}
 
 /// A primitive as Python passes it: (type, dimensions, position, wxyz).
 type PrimitiveArg = (String, Vec<f64>, [f64; 3], [f64; 4]);
@@ -144,6 +183,7 @@ fn grasp_dict<'py>(py: Python<'py>, hand: &Hand, g: &GraspState) -> PyResult<Bou
     }
     d.set_item("contacts", contacts)?;
     d.set_item("link_poses", link_poses_dict(py, hand, &g.palm_pose, &g.joints)?)?;
+    d.set_item("arm_joints", g.arm_joints.clone())?;
     Ok(d)
 }
 
@@ -202,7 +242,7 @@ fn vertices_from(a: &PyReadonlyArray2<f64>, what: &str) -> PyResult<Vec<Pt3>> {
 /// (each with its start, outcome, back-off steps and grasp), `ranking` (indices of the
 /// force-closure candidates, best first) and `summary`.
 #[pyfunction]
-#[pyo3(signature = (vertices, triangles, primitives, material, mass, cog, *, density="default", overrides=vec![], threads=0, friction_edges=8, link_materials=vec![], friction_pairs=vec![], progress=None))]
+#[pyo3(signature = (vertices, triangles, primitives, material, mass, cog, *, density="default", overrides=vec![], threads=0, friction_edges=8, link_materials=vec![], friction_pairs=vec![], object_pose=None, obstacles=vec![], arm=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -218,20 +258,13 @@ fn plan<'py>(
     friction_edges: usize,
     link_materials: Vec<(String, String)>,
     friction_pairs: Vec<(String, String, f64)>,
+    object_pose: Option<([f64; 3], [f64; 4])>,
+    obstacles: Vec<ObstacleArg<'py>>,
+    arm: Option<(String, [f64; 3], [f64; 4])>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let verts = vertices_from(&vertices, "vertices")?;
-    let tris = triangles.as_array();
-    if tris.ncols() != 3 {
-        return Err(value_error(format!("triangles: expected shape (m, 3), got {:?}", tris.shape())));
-    }
-    let mut faces = Vec::with_capacity(tris.nrows());
-    for r in tris.rows() {
-        if r.iter().any(|&i| i < 0 || i >= verts.len() as i64) {
-            return Err(value_error(format!("triangles: index out of range 0..{} in {:?}", verts.len(), r.to_vec())));
-        }
-        faces.push([r[0] as u32, r[1] as u32, r[2] as u32]);
-    }
+    let faces = triangles_from(&triangles, verts.len(), "triangles")?;
     let prims = primitives.iter().enumerate().map(|(i, p)| primitive_from_arg(i, p)).collect::<PyResult<Vec<_>>>()?;
     let object = GraspObject::new("object", verts, faces, prims, &material, mass, Pt3::new(cog[0], cog[1], cog[2]))
         .map_err(|e| value_error(e.to_string()))?;
@@ -242,7 +275,8 @@ fn plan<'py>(
         }
         friction.set(&a, &b, mu);
     }
-    let scene = Arc::new(Scene { hand: build_hand(link_materials)?, object, friction });
+    let workcell = build_workcell(object_pose, obstacles, arm)?;
+    let scene = Arc::new(Scene { hand: build_hand(link_materials)?, object, friction, workcell });
     let options = PlanOptions { density: density_from(density)?, sampling_overrides: overrides_from(overrides), threads, friction_edges, ..Default::default() };
     let total = core_plan::candidates(&scene, &options).map_err(|e| value_error(e.to_string()))?.len();
     let counter = Arc::new(AtomicUsize::new(0));
@@ -384,6 +418,55 @@ fn hand_link_poses<'py>(py: Python<'py>, position: [f64; 3], wxyz: [f64; 4], joi
     link_poses_dict(py, &hand, &pose_from_wxyz(position, wxyz), &st)
 }
 
+fn builtin_arm(name: &str, position: [f64; 3], wxyz: [f64; 4]) -> PyResult<primgrasp_core::arm::SerialArm> {
+    match name {
+        "puma560" => Ok(primgrasp_core::arm::puma560(pose_from_wxyz(position, wxyz))),
+        other => Err(value_error(format!("arm: expected puma560, got {other:?}"))),
+    }
+}
+
+fn arm_joints_checked(arm: &primgrasp_core::arm::SerialArm, q: &[f64]) -> PyResult<()> {
+    if q.len() != arm.dof() {
+        return Err(value_error(format!("joints: {} takes {} values, got {}", arm.name, arm.dof(), q.len())));
+    }
+    Ok(())
+}
+
+/// World palm pose (position, wxyz) of a built-in arm with base pose (`position`, `wxyz`) at
+/// joint values `q` (rad).
+#[pyfunction]
+fn arm_palm_pose(name: &str, position: [f64; 3], wxyz: [f64; 4], q: Vec<f64>) -> PyResult<([f64; 3], [f64; 4])> {
+    let arm = builtin_arm(name, position, wxyz)?;
+    arm_joints_checked(&arm, &q)?;
+    Ok(pose_to_wxyz(&arm.tool_pose(&q)))
+}
+
+/// The links of a built-in arm at joint values `q`: a list of (name, pieces, position, wxyz),
+/// each piece a vertex list (link frame, m), poses in the world.
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn arm_links(name: &str, position: [f64; 3], wxyz: [f64; 4], q: Vec<f64>) -> PyResult<Vec<(String, Vec<Vec<Vec<f64>>>, [f64; 3], [f64; 4])>> {
+    let arm = builtin_arm(name, position, wxyz)?;
+    arm_joints_checked(&arm, &q)?;
+    let frames = arm.forward(&q);
+    Ok(arm
+        .links
+        .iter()
+        .zip(&frames)
+        .map(|(l, f)| {
+            let (p, r) = pose_to_wxyz(f);
+            (l.name.clone(), l.pieces.iter().map(|pc| pc.vertices.iter().map(|v| v3(&v.coords)).collect()).collect(), p, r)
+        })
+        .collect())
+}
+
+/// Every inverse-kinematics solution (rad) of a built-in arm for a world palm pose.
+#[pyfunction]
+fn arm_inverse(name: &str, position: [f64; 3], wxyz: [f64; 4], palm_position: [f64; 3], palm_wxyz: [f64; 4]) -> PyResult<Vec<Vec<f64>>> {
+    let arm = builtin_arm(name, position, wxyz)?;
+    Ok(arm.inverse(&pose_from_wxyz(palm_position, palm_wxyz)))
+}
+
 /// The compiled core of primgrasp.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -394,6 +477,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(epsilon, m)?)?;
     m.add_function(wrap_pyfunction!(hand_geometry, m)?)?;
     m.add_function(wrap_pyfunction!(hand_link_poses, m)?)?;
+    m.add_function(wrap_pyfunction!(arm_palm_pose, m)?)?;
+    m.add_function(wrap_pyfunction!(arm_links, m)?)?;
+    m.add_function(wrap_pyfunction!(arm_inverse, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -54,7 +54,7 @@ pub fn cylinder_scene(r: f64, h: f64, material: &str) -> Scene {
     let (v, t) = cylinder_mesh(r, h, 64);
     let prim = Primitive { shape: PrimitiveShape::Cylinder { radius: r, height: h }, pose: Pose::identity() };
     let object = GraspObject::new("cylinder", v, t, vec![prim], material, 0.3, Pt3::origin()).unwrap();
-    Scene { hand: barrett_bh8(), object, friction: FrictionTable::default() }
+    Scene::isolated(barrett_bh8(), object, FrictionTable::default())
 }
 
 /// A scene with a box object modelled by its own primitive.
@@ -62,5 +62,5 @@ pub fn box_scene(size: [f64; 3], material: &str) -> Scene {
     let (v, t) = box_mesh(size);
     let prim = Primitive { shape: PrimitiveShape::Box { size }, pose: Pose::identity() };
     let object = GraspObject::new("box", v, t, vec![prim], material, 0.3, Pt3::origin()).unwrap();
-    Scene { hand: barrett_bh8(), object, friction: FrictionTable::default() }
+    Scene::isolated(barrett_bh8(), object, FrictionTable::default())
 }

@@ -1,0 +1,166 @@
+"""The workcell around the object (paper section 6, Table 2): obstacles, a table, the object's
+place in the world and the robot arm that carries the hand.
+
+Every pose here is in the world frame: a position (3,) in metres and a unit quaternion
+(w, x, y, z). Obstacle meshes are in their own frame, placed by their pose. A table is a box
+whose top face is at ``height``. The only built-in arm is the Puma 560 (graspit-facts.md
+section 7); its ``base`` pose places its DH frame 0 (the shoulder) in the world.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import trimesh
+
+if TYPE_CHECKING:
+    from primgrasp.scene import _Reader
+
+ARMS: tuple[str, ...] = ("puma560",)
+IDENTITY: tuple[tuple[float, ...], tuple[float, ...]] = ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0))
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A static body: a triangle mesh in its own frame, placed in the world by ``position``
+    (3,) m and ``wxyz``, with a material name."""
+
+    name: str
+    mesh: trimesh.Trimesh
+    position: tuple[float, ...] = (0.0, 0.0, 0.0)
+    wxyz: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0)
+    material: str = "wood"
+    kind: str = "mesh"
+
+    def describe(self) -> dict[str, Any]:
+        """What a results file records of the obstacle (enough for a viewer to redraw it)."""
+        return {
+            "name": self.name,
+            "kind": self.kind,
+            "material": self.material,
+            "pose": {"position": list(self.position), "wxyz": list(self.wxyz)},
+            "vertices": np.asarray(self.mesh.vertices).round(6).tolist(),
+            "faces": np.asarray(self.mesh.faces).tolist(),
+        }
+
+
+@dataclass(frozen=True)
+class Arm:
+    """A robot arm carrying the hand: its model name and the world pose of its base frame."""
+
+    name: str = "puma560"
+    position: tuple[float, ...] = (0.0, 0.0, 0.0)
+    wxyz: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Workcell:
+    """The world around the object: where the object is, the obstacles, and the arm (or None
+    for a free-floating hand, the paper's isolated setting)."""
+
+    object_position: tuple[float, ...] = (0.0, 0.0, 0.0)
+    object_wxyz: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0)
+    obstacles: tuple[Obstacle, ...] = field(default_factory=tuple)
+    arm: Arm | None = None
+
+    @property
+    def empty(self) -> bool:
+        """True for the isolated setting: no obstacle and no arm."""
+        return not self.obstacles and self.arm is None
+
+
+def table_obstacle(
+    height: float,
+    size: tuple[float, float],
+    centre: tuple[float, float] = (0.0, 0.0),
+    thickness: float = 0.04,
+    material: str = "wood",
+) -> Obstacle:
+    """A table top: a box of ``size`` (x, y) m and ``thickness`` whose top face is at ``height``
+    m, centred at ``centre`` (x, y) in the world."""
+    box = trimesh.creation.box(extents=(size[0], size[1], thickness))
+    pos = (float(centre[0]), float(centre[1]), float(height - thickness / 2))
+    return Obstacle("table", box, pos, (1.0, 0.0, 0.0, 0.0), material, "table")
+
+
+def _shape_mesh(
+    r: _Reader, m: dict[str, Any], where: str, base: Path
+) -> tuple[trimesh.Trimesh, str]:
+    kinds = [k for k in ("box", "cylinder", "sphere", "mesh") if k in m]
+    if len(kinds) != 1:
+        raise r.fail(
+            where,
+            "give exactly one of box: [x, y, z], cylinder: {radius, height}, "
+            "sphere: {radius} or mesh: FILE",
+        )
+    kind = kinds[0]
+    if kind == "box":
+        return trimesh.creation.box(
+            extents=r.vector(m["box"], 3, f"{where}.box", positive=True)
+        ), kind
+    if kind == "cylinder":
+        c = r.mapping(m["cylinder"], f"{where}.cylinder")
+        r.unknown_keys(c, ("radius", "height"), f"{where}.cylinder")
+        rad = r.number(c.get("radius"), f"{where}.cylinder.radius", positive=True)
+        h = r.number(c.get("height"), f"{where}.cylinder.height", positive=True)
+        return trimesh.creation.cylinder(radius=rad, height=h, sections=48), kind
+    if kind == "sphere":
+        c = r.mapping(m["sphere"], f"{where}.sphere")
+        rad = r.number(c.get("radius"), f"{where}.sphere.radius", positive=True)
+        return trimesh.creation.icosphere(subdivisions=3, radius=rad), kind
+    from primgrasp.scene import load_mesh
+
+    if not isinstance(m["mesh"], str):
+        raise r.fail(f"{where}.mesh", f"expected a file path, got {m['mesh']!r}")
+    scale = r.number(m.get("scale", 1.0), f"{where}.scale", positive=True)
+    return load_mesh(
+        (base / m["mesh"]).resolve(), scale=scale, source=f"{r.source}: {where}.mesh"
+    ), kind
+
+
+def parse_workcell(r: _Reader, top: dict[str, Any], obj: dict[str, Any], base: Path) -> Workcell:
+    """Read ``object.pose``, ``obstacles``, ``table`` and ``arm`` from a scene document."""
+    opos, oq = r.pose(obj.get("pose"), "object.pose")
+    obstacles: list[Obstacle] = []
+    raw = top.get("obstacles", []) or []
+    if not isinstance(raw, list):
+        raise r.fail("obstacles", "expected a list of obstacles")
+    for i, item in enumerate(raw):
+        where = f"obstacles[{i}]"
+        m = r.mapping(item, where)
+        r.unknown_keys(
+            m, ("name", "box", "cylinder", "sphere", "mesh", "scale", "pose", "material"), where
+        )
+        mesh, kind = _shape_mesh(r, dict(m), where, base)
+        pos, q = r.pose(m.get("pose"), f"{where}.pose")
+        name = m.get("name", f"obstacle{i}")
+        material = m.get("material", "wood")
+        if not isinstance(name, str) or not isinstance(material, str):
+            raise r.fail(where, "name and material must be strings")
+        obstacles.append(Obstacle(name, mesh, pos, q, material, kind))
+    if "table" in top:
+        t = r.mapping(top["table"], "table")
+        r.unknown_keys(t, ("height", "size", "centre", "thickness", "material"), "table")
+        height = r.number(t.get("height"), "table.height")
+        size = r.vector(t.get("size", [1.0, 1.0]), 2, "table.size", positive=True)
+        centre = r.vector(t.get("centre", [0.0, 0.0]), 2, "table.centre")
+        thickness = r.number(t.get("thickness", 0.04), "table.thickness", positive=True)
+        material = t.get("material", "wood")
+        if not isinstance(material, str):
+            raise r.fail("table.material", f"expected a material name, got {material!r}")
+        obstacles.append(
+            table_obstacle(height, (size[0], size[1]), (centre[0], centre[1]), thickness, material)
+        )
+    arm = None
+    if top.get("arm") is not None:
+        a = r.mapping(top["arm"], "arm")
+        r.unknown_keys(a, ("name", "base"), "arm")
+        name = a.get("name", "puma560")
+        if name not in ARMS:
+            raise r.fail("arm.name", f"expected one of {', '.join(ARMS)}, got {name!r}")
+        apos, aq = r.pose(a.get("base"), "arm.base")
+        arm = Arm(name, apos, aq)
+    return Workcell(opos, oq, tuple(obstacles), arm)
