@@ -139,6 +139,9 @@ pub struct TrialResult {
     pub grasp: Option<GraspState>,
 }
 
+/// The arm check: the arm joint values that put the palm at a pose (plan frame), or `None`.
+pub type ReachFn = dyn Fn(&Pose) -> Option<Vec<f64>> + Sync;
+
 /// What one trial needs from the scene: immutable and shared by all candidates.
 pub struct TrialContext<'a> {
     /// The hand.
@@ -155,7 +158,7 @@ pub struct TrialContext<'a> {
     pub settings: SimSettings,
     /// With an arm: the collision-free arm configuration (nearest home) that puts the palm at a
     /// pose, or `None` when no configuration does.
-    pub reach: Option<&'a (dyn Fn(&Pose) -> Option<Vec<f64>> + Sync)>,
+    pub reach: Option<&'a ReachFn>,
 }
 
 /// Velocity (m per rad) of the point `p` when the frame `axis` turns about its own z axis.
