@@ -33,7 +33,7 @@ def test_an_obstacle_on_one_side_removes_the_grasps_from_that_side() -> None:
 
 def test_an_object_out_of_reach_makes_every_candidate_unreachable() -> None:
     s = cylinder_scene()
-    far = Workcell(object_position=(3.0, 0.0, 0.5), arm=Arm("puma560", (0.0, 0.0, 0.672)))
+    far = Workcell(object_position=(3.0, 0.0, 0.5), arm=Arm("puma560", (0.0, 0.0, 0.67)))
     r = pg.plan(with_workcell(s, far), threads=1)
     assert r.summary.outcomes["unreachable"] == r.summary.tested > 0
     assert r.grasps == ()
@@ -45,7 +45,7 @@ def test_reachable_grasps_carry_arm_joints_that_put_the_palm_there() -> None:
     for g in r.grasps:
         assert g.arm_joints is not None and len(g.arm_joints) == 6
         world = pg._core.arm_palm_pose(
-            "puma560", [0.0, 0.0, 0.672], [1, 0, 0, 0], list(g.arm_joints)
+            "puma560", [0.0, 0.0, 0.67], [1, 0, 0, 0], list(g.arm_joints)
         )
         wc = r.scene["workcell"]["object_pose"]
         t_obj = trimesh.transformations.quaternion_matrix(wc["wxyz"])

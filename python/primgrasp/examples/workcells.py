@@ -2,7 +2,7 @@
 workbench between two obstacles, the hand on a Puma 560 standing on the floor.
 
 World frame: z up, the floor at z = 0. The Puma's base frame (its shoulder, DH frame 0) is at
-0.672 m above the floor at the origin; the bench top is at 0.45 m, centred 0.65 m in front of
+0.67 m above the floor at the origin; the bench top is at 0.45 m, centred 0.65 m in front of
 the arm (+x); the object stands on the bench 0.6 m out, and two 0.3 m high boxes stand on either
 side of it, 12 cm clear of its widest point.
 """
@@ -17,7 +17,7 @@ WORKCELL_EXAMPLES: tuple[str, ...] = (
     "flask-workcell",
     "airplane-workcell",
 )
-SHOULDER_HEIGHT = 0.672
+SHOULDER_HEIGHT = 0.67
 BENCH_HEIGHT = 0.45
 OBJECT_X = 0.6
 OBSTACLE = (0.10, 0.10, 0.30)

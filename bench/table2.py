@@ -1,0 +1,66 @@
+"""The paper's Table 2: the planner in a complex environment, next to the same objects in free
+space.
+
+    python bench/table2.py [--threads 1] [--repeat 2]
+
+Each built-in object on a workbench between two obstacles, the hand on a Puma 560
+(primgrasp.examples.workcells): tested, force-closure found, wall time (best of --repeat) and
+time per force-closure grasp, with the same object in free space beside it, and the paper's
+2003 figures for reference.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import primgrasp as pg
+from primgrasp.examples import EXAMPLES
+
+PAPER_T2 = {
+    "mug": (68, 4, 40.4),
+    "phone": (52, 1, 11.4),
+    "flask": (128, 2, 232.0),
+    "airplane": (88, 4, 49.7),
+}
+
+
+def best_time(scene: pg.Scene, threads: int, repeat: int) -> tuple[pg.PlanResult, float]:
+    best, result = float("inf"), None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        result = pg.plan(scene, threads=threads)
+        best = min(best, time.perf_counter() - t)
+    assert result is not None
+    return result, best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--repeat", type=int, default=2)
+    a = ap.parse_args()
+    print(f"threads={a.threads} repeat={a.repeat} (best wall time)")
+    print(
+        f"{'object':<10}{'setting':<10}{'tested':>7}{'F-C':>6}{'time':>10}{'per F-C':>10}"
+        f"{'unreach':>9}{'blocked':>9}  paper 2003 (workcell)"
+    )
+    for name in EXAMPLES:
+        for setting in ("free", "workcell"):
+            scene = pg.example_scene(name if setting == "free" else f"{name}-workcell")
+            r, sec = best_time(scene, a.threads, a.repeat)
+            s = r.summary
+            per = f"{sec / s.force_closure * 1e3:.0f}ms" if s.force_closure else "-"
+            ref = ""
+            if setting == "workcell":
+                t, fc, ps = PAPER_T2[name]
+                ref = f"{t} tested, {fc} F-C, {ps} s"
+            unreachable, blocked = s.outcomes["unreachable"], s.outcomes["blocked_by_obstacle"]
+            print(
+                f"{name:<10}{setting:<10}{s.tested:>7}{s.force_closure:>6}{sec * 1e3:>8.0f}ms"
+                f"{per:>10}{unreachable:>9}{blocked:>9}  {ref}"
+            )
+
+
+if __name__ == "__main__":
+    main()
