@@ -140,7 +140,7 @@ pub struct TrialResult {
 }
 
 /// The arm check: the arm joint values that put the palm at a pose (plan frame), or `None`.
-pub type ReachFn = dyn Fn(&Pose) -> Option<Vec<f64>> + Sync;
+pub type ReachFn<'a> = dyn Fn(&Pose) -> Option<Vec<f64>> + Sync + 'a;
 
 /// What one trial needs from the scene: immutable and shared by all candidates.
 pub struct TrialContext<'a> {
@@ -158,7 +158,7 @@ pub struct TrialContext<'a> {
     pub settings: SimSettings,
     /// With an arm: the collision-free arm configuration (nearest home) that puts the palm at a
     /// pose, or `None` when no configuration does.
-    pub reach: Option<&'a ReachFn>,
+    pub reach: Option<&'a ReachFn<'a>>,
 }
 
 /// Velocity (m per rad) of the point `p` when the frame `axis` turns about its own z axis.
