@@ -49,6 +49,7 @@ def scene_summary(scene: Scene) -> dict[str, Any]:
         "object": {
             "name": o.name,
             "mesh": o.mesh_source,
+            "scale": o.mesh_scale,
             "material": o.material,
             "mass": o.mass,
             "cog": list(o.cog),

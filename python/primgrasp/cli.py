@@ -18,6 +18,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from primgrasp.api import generate_candidates
+from primgrasp.cli_view import gws, report, view, view_plan_result
 from primgrasp.api import plan as run_plan
 from primgrasp.examples import EXAMPLES
 from primgrasp.results import PlanResult, ResultsError
@@ -108,6 +109,10 @@ def plan(
     out: Annotated[Path | None, typer.Option(help="Write the results JSON here.")] = None,
     top: Annotated[int, typer.Option(help="How many grasps to list.")] = 5,
     quiet: Annotated[bool, typer.Option(help="No progress bar.")] = False,
+    view_after: Annotated[
+        bool, typer.Option("--view", help="Then serve the interactive viewer (Ctrl-C stops).")
+    ] = False,
+    port: Annotated[int, typer.Option(help="Viewer port with --view (0: any free port).")] = 8080,
 ) -> None:
     """Plan grasps of an object: generate candidates, test each, rank by epsilon quality."""
     if density is not None and density not in DENSITIES:
@@ -145,6 +150,8 @@ def plan(
         except OSError as e:
             raise _fail(f"{out}: cannot write results: {e.strerror}") from e
         console.print(f"results written to {out}")
+    if view_after:
+        view_plan_result(result, port=port)
 
 
 @app.command()
@@ -197,6 +204,11 @@ def show(
     console.print(summary_table(result, result.scene.get("object", {}).get("name", "?")))
     console.print(outcomes_table(result))
     console.print(grasps_table(result, top))
+
+
+app.command()(view)
+app.command()(report)
+app.command()(gws)
 
 
 if __name__ == "__main__":

@@ -114,6 +114,7 @@ class GraspObject:
     cog: tuple[float, float, float]
     cog_source: str = "given"
     mesh_source: str = "<memory>"
+    mesh_scale: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -324,6 +325,7 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
     )
     base = base_dir or Path.cwd()
     example = None
+    scale = 1.0
     if ("mesh" in o) == ("example" in o):
         raise r.fail(
             "object", "give exactly one of 'mesh' (a file) or 'example' (a built-in object)"
@@ -384,7 +386,7 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
                 "required: the mesh is not watertight, so its volume (and mass) is unknown",
             )
         mass = float(mesh.volume * dens)
-    obj = GraspObject(name, mesh, prims, material, mass, cog_v, cog_source, mesh_source)
+    obj = GraspObject(name, mesh, prims, material, mass, cog_v, cog_source, mesh_source, scale)
 
     h = r.mapping(top.get("hand", {}) or {}, "hand")
     r.unknown_keys(h, ("name", "material", "materials"), "hand")

@@ -1,0 +1,134 @@
+"""The report's images: grasps like the paper's Figure 5, the candidate starts like Figure 4
+(both rendered by :mod:`primgrasp.report.raster`), and matplotlib plots of the outcomes and
+of the quality by rank. Every function returns PNG bytes of a fixed, documented size.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Sequence
+from dataclasses import replace
+
+import numpy as np
+
+from primgrasp.report import raster
+from primgrasp.results import PlanResult
+from primgrasp.typed import OUTCOMES
+from primgrasp.viewer import model
+
+#: Size (width, height) in pixels of the matplotlib plots.
+PLOT_SIZE: tuple[int, int] = (800, 400)
+_PRESHAPE_COLORS = {
+    "cylindrical": "#3b7dd8",
+    "spherical": "#8e44ad",
+    "precision_tip": "#16a085",
+    "hook": "#c0392b",
+}
+
+
+def _see_through(parts: Sequence[model.Part], opacity: float = 0.3) -> list[model.Part]:
+    return [replace(p, opacity=min(p.opacity, opacity)) for p in parts]
+
+
+def grasp_view(result: PlanResult, rank: int) -> tuple[np.ndarray, np.ndarray]:
+    """The view direction (3,) (target to eye) and camera up (3,) for a ranked grasp: the
+    approach direction points down the image (palm on top), seen three-quarter from the side
+    of the fingers' closing plane, as in the paper's Figure 5."""
+    g = result.grasps[rank]
+    c = result.candidates[g.candidate] if g.candidate < len(result.candidates) else None
+    if c is not None:
+        a, t = np.asarray(c.approach, float), np.asarray(c.thumb, float)
+    else:  # palm frame: approach along the palm's local +z, thumb along its local -y
+        rot = model.quat_matrix(g.wxyz)
+        a, t = rot[:, 2], -rot[:, 1]
+    s = np.cross(a, t)
+    return 0.7 * s + 0.5 * t - 0.5 * a, -a
+
+
+def grasp_image(
+    result: PlanResult, scene: model.SceneModel, rank: int, size: tuple[int, int] = (640, 480)
+) -> bytes:
+    """PNG (``size`` = width, height pixels) of the ranked grasp ``rank`` (0 = best): object,
+    closed hand, contact points and friction cones (a close-up: workcell obstacles and the arm
+    are left out, as they would hide the grasp; the 3D view shows them)."""
+    g = result.grasps[rank]
+    parts = [scene.object, *model.grasp_parts(g, scene.scale)]
+    focus = np.vstack([p.vertices for p in parts])
+    view, up = grasp_view(result, rank)
+    cam = raster.fit_camera(focus, view, up=up, width=size[0], height=size[1])
+    return raster.png_bytes(raster.render(parts, cam))
+
+
+def candidates_image(
+    result: PlanResult,
+    scene: model.SceneModel,
+    size: tuple[int, int] = (640, 480),
+    outcomes: Sequence[str] | None = None,
+) -> bytes:
+    """PNG of the candidate starting positions (paper Figure 4): the object, its translucent
+    primitives and per candidate a ball (palm centre), a long arrow (approach) and a short one
+    (thumb), coloured by outcome."""
+    marks = model.candidate_parts(result, scene.scale, outcomes)
+    parts = [scene.object, *scene.primitives, *_see_through(scene.obstacles), *marks]
+    pts = np.vstack([scene.object.vertices, *[p.vertices for p in marks]])
+    cam = raster.fit_camera(pts, (1.0, -1.3, 0.9), width=size[0], height=size[1])
+    return raster.png_bytes(raster.render(parts, cam))
+
+
+def _png(fig: object) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100)  # type: ignore[attr-defined]
+    return buf.getvalue()
+
+
+def outcomes_plot(result: PlanResult) -> bytes:
+    """PNG (:data:`PLOT_SIZE`) bar chart of the candidates per outcome."""
+    from matplotlib.figure import Figure
+
+    counts = dict(result.summary.outcomes)
+    names = [o for o in OUTCOMES if o in counts] + [o for o in counts if o not in OUTCOMES]
+    fig = Figure(figsize=(PLOT_SIZE[0] / 100, PLOT_SIZE[1] / 100), dpi=100, layout="constrained")
+    ax = fig.add_subplot(1, 1, 1)
+    vals = [counts[n] for n in names]
+    cols = [np.asarray(model.OUTCOME_COLORS.get(n, (128, 128, 128))) / 255 for n in names]
+    bars = ax.barh([model.OUTCOME_LABELS.get(n, n) for n in names], vals, color=cols)
+    ax.bar_label(bars, padding=3)
+    ax.invert_yaxis()
+    ax.set_xlabel("candidates")
+    ax.set_title(f"Outcomes of the {result.summary.tested} tested candidates")
+    ax.set_xlim(0, max([*vals, 1]) * 1.15)
+    return _png(fig)
+
+
+def quality_plot(result: PlanResult, top: int = 5) -> bytes:
+    """PNG (:data:`PLOT_SIZE`) of the epsilon quality of every force-closure grasp by rank,
+    coloured by preshape, the ``top`` best outlined."""
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Patch
+
+    fig = Figure(figsize=(PLOT_SIZE[0] / 100, PLOT_SIZE[1] / 100), dpi=100, layout="constrained")
+    ax = fig.add_subplot(1, 1, 1)
+    q = [g.quality for g in result.grasps]
+    pre = [
+        result.candidates[g.candidate].preshape if g.candidate < len(result.candidates) else "?"
+        for g in result.grasps
+    ]
+    cols = [_PRESHAPE_COLORS.get(p, "#7f7f7f") for p in pre]
+    ranks = np.arange(1, len(q) + 1)
+    if q:
+        edge = ["black" if i < top else "none" for i in range(len(q))]
+        ax.bar(ranks, q, color=cols, edgecolor=edge, linewidth=1.2)
+        ax.legend(
+            handles=[
+                Patch(color=_PRESHAPE_COLORS.get(p, "#7f7f7f"), label=p) for p in sorted(set(pre))
+            ],
+            loc="upper right",
+        )
+    else:
+        ax.text(
+            0.5, 0.5, "no force-closure grasp", ha="center", va="center", transform=ax.transAxes
+        )
+    ax.set_xlabel("rank")
+    ax.set_ylabel("epsilon quality")
+    ax.set_title(f"Quality of the {len(q)} force-closure grasps (best {top} outlined)")
+    return _png(fig)

@@ -1,0 +1,35 @@
+"""Seeing a plan: the interactive 3D viewer (viser, in the browser) and the renderer-neutral
+scene geometry it shares with the report (:mod:`primgrasp.viewer.model`).
+
+    from primgrasp.viewer import GraspViewer, view_result
+    view_result(pg.load_results("results.json"), port=8080)   # until Ctrl-C
+
+viser is imported only when a viewer starts, so the geometry helpers work without it.
+"""
+
+from primgrasp.viewer.app import GraspViewer, view_result
+from primgrasp.viewer.model import (
+    OUTCOME_COLORS,
+    Part,
+    SceneModel,
+    candidate_parts,
+    contact_parts,
+    grasp_parts,
+    hand_parts,
+    object_mesh,
+    scene_model,
+)
+
+__all__ = [
+    "OUTCOME_COLORS",
+    "GraspViewer",
+    "Part",
+    "SceneModel",
+    "candidate_parts",
+    "contact_parts",
+    "grasp_parts",
+    "hand_parts",
+    "object_mesh",
+    "scene_model",
+    "view_result",
+]

@@ -1,0 +1,486 @@
+"""The interactive 3D viewer: a viser server on localhost that a browser connects to.
+
+    from primgrasp.viewer import GraspViewer
+    with GraspViewer(pg.load_results("results.json"), port=8080) as v:
+        print(v.url)          # open it in a browser
+        v.select(2)           # show the third-best grasp (also from the page's controls)
+        v.serve_forever()     # until Ctrl-C
+
+The page shows the object mesh, its primitives (translucent, toggle), obstacles, table and arm
+when the results have them, the candidate starting positions as in the paper's Figure 4 (ball
+= palm centre, long arrow = approach, short arrow = thumb, coloured by outcome, filtered by
+outcome), and the ranked grasps: a slider and buttons step through them best first, showing
+the closed hand, the contacts with their friction cones, the quality and the outcome counts,
+and the wrench space slices of the selected grasp (:mod:`primgrasp.gws`).
+
+Everything comes from the results (link poses, contacts): the planner is never re-run. The
+browser client is served from the installed viser package, so no network is needed. Scene
+state lives on the server: a page loaded later shows the current selection.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Iterable
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+import trimesh
+
+from primgrasp.results import PlanResult
+from primgrasp.typed import OUTCOMES
+from primgrasp.viewer import model
+
+GWS_CHOICES: tuple[str, ...] = ("force (torque = 0)", "torque (force = 0)", "custom axes")
+
+
+def _f32(a: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.float32)
+
+
+def _i32(a: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(a, dtype=np.int32)
+
+
+class GraspViewer:
+    """A running viewer of one plan result.
+
+    Args:
+        result: the plan result (``primgrasp.plan`` or ``load_results``).
+        host: interface to listen on; the default serves this machine only.
+        port: TCP port; 0 picks a free one. See :attr:`port` for the one in use.
+        results_path: the results file, to resolve a relative mesh path.
+        mesh: the object mesh, when it is not where the results say.
+        wrench_space: compute and show the selected grasp's wrench space slices.
+        verbose: let viser print its banner and connection log.
+    """
+
+    def __init__(
+        self,
+        result: PlanResult,
+        *,
+        host: str = "127.0.0.1",
+        port: int = 8080,
+        results_path: str | Path | None = None,
+        mesh: trimesh.Trimesh | None = None,
+        wrench_space: bool = True,
+        verbose: bool = False,
+    ) -> None:
+        import viser
+
+        self.result = result
+        self.scene = model.scene_model(result, results_path, mesh)
+        self._lock = threading.RLock()
+        self._rank = -1
+        self._gws_on = wrench_space
+        self._gws_pool = ThreadPoolExecutor(max_workers=1) if wrench_space else None
+        self._gws_generation = 0
+        self._gws_spaces: dict[int, Any] = {}
+        if port == 0:
+            port = _free_port(host)
+        self.host = host
+        self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
+        self._build_scene()
+        self._build_gui()
+        if result.grasps:
+            self.select(0)
+        else:
+            self._grasp_md.content = "**No force-closure grasp** in these results."
+
+    # ------------------------------------------------------------------ public API
+    @property
+    def port(self) -> int:
+        """The TCP port the server listens on."""
+        return int(self.server.get_port())
+
+    @property
+    def url(self) -> str:
+        """The page's address (``http://host:port/``)."""
+        host = "127.0.0.1" if self.host in ("0.0.0.0", "") else self.host
+        return f"http://{host}:{self.port}/"
+
+    @property
+    def rank(self) -> int:
+        """The selected grasp (0 = best), -1 when the results have none."""
+        return self._rank
+
+    def select(self, rank: int) -> None:
+        """Show the ranked grasp ``rank`` (0 = best): hand, contacts, cones, details, wrench
+        space. Raises IndexError outside ``0 .. len(result.grasps) - 1``."""
+        n = len(self.result.grasps)
+        if not 0 <= rank < n:
+            raise IndexError(f"grasp rank {rank} out of range 0..{n - 1}")
+        with self._lock:
+            if rank == self._rank:
+                return
+            self._rank = rank
+            g = self.result.grasps[rank]
+            for link, (pos, q) in model.grasp_link_poses(g).items():
+                h = self._hand.get(link)
+                if h is not None:
+                    h.position = tuple(float(x) for x in pos)
+                    h.wxyz = tuple(float(x) for x in q)
+            self._draw_contacts(g)
+            self._draw_start(g)
+            self._draw_arm(g)
+            self._apply_visibility()
+            self._grasp_md.content = self._grasp_text(rank)
+            if int(self._rank_slider.value) != rank + 1:
+                self._rank_slider.value = rank + 1
+            self._schedule_gws()
+
+    def set_outcomes(self, outcomes: Iterable[str]) -> None:
+        """Show only the candidate starts whose outcome is in ``outcomes``."""
+        keep = set(outcomes)
+        with self._lock:
+            for o, cb in self._outcome_boxes.items():
+                if cb.value != (o in keep):
+                    cb.value = o in keep
+            self._apply_visibility()
+
+    def set_visible(self, group: str, visible: bool) -> None:
+        """Show or hide a group: object, primitives, obstacles, hand, arm, contacts, start (the
+        selected grasp's starting position), candidates."""
+        if group not in self._show:
+            raise KeyError(f"group: expected one of {', '.join(self._show)}, got {group!r}")
+        with self._lock:
+            self._show[group].value = visible
+            self._apply_visibility()
+
+    def serve_forever(self, poll_s: float = 0.5) -> None:
+        """Block until interrupted (Ctrl-C, or SIGTERM when called from the main thread), then
+        stop the server."""
+        import signal
+
+        def interrupt(signum: int, frame: Any) -> None:
+            raise KeyboardInterrupt
+
+        previous = None
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.signal(signal.SIGTERM, interrupt)
+        try:
+            while True:
+                time.sleep(poll_s)
+        except KeyboardInterrupt:
+            pass
+        finally:
+            if previous is not None:
+                signal.signal(signal.SIGTERM, previous)
+            self.stop()
+
+    def stop(self) -> None:
+        """Stop the server and the wrench space worker (idempotent)."""
+        if self._gws_pool is not None:
+            self._gws_pool.shutdown(wait=False, cancel_futures=True)
+            self._gws_pool = None
+        srv = getattr(self, "server", None)
+        if srv is not None:
+            srv.stop()
+            self.server = None  # type: ignore[assignment]
+
+    def __enter__(self) -> GraspViewer:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.stop()
+
+    # ------------------------------------------------------------------ scene
+    def _mesh(self, name: str, part: model.Part, **kw: Any) -> Any:
+        opts: dict[str, Any] = {"color": part.color, "cast_shadow": False, "receive_shadow": False}
+        if part.opacity < 1.0:
+            opts.update(opacity=part.opacity, side="double")
+        opts.update(kw)
+        return self.server.scene.add_mesh_simple(
+            name, _f32(part.vertices), _i32(part.faces), **opts
+        )
+
+    def _build_scene(self) -> None:
+        s = self.server.scene
+        sc = self.scene
+        s.set_up_direction("+z")
+        s.configure_default_lights(True, cast_shadow=False)
+        s.world_axes.visible = False
+        self._object = self._mesh("/object", sc.object)
+        self._prims = [self._mesh(f"/primitives/{i}", p) for i, p in enumerate(sc.primitives)]
+        self._obstacles = [
+            self._mesh(f"/obstacles/{i}", p, flat_shading=True) for i, p in enumerate(sc.obstacles)
+        ]
+        self._candidates: dict[str, Any] = {}
+        for p in model.candidate_parts(self.result, sc.scale):
+            outcome = p.name.split("/", 1)[1]
+            self._candidates[outcome] = self._mesh(f"/candidates/{outcome}", p)
+        self._hand: dict[str, Any] = {}
+        for link, (v, f) in model.hand_link_meshes().items():
+            part = model.Part(link, "hand", v, f, model.HAND_COLOR)
+            self._hand[link] = self._mesh(f"/hand/{link}", part, flat_shading=True)
+        self._contact_nodes: list[Any] = []
+        self._start_node: Any = None
+        self._arm: dict[str, Any] = {}
+        # camera: the object and the reach of the hand, seen from the front, slightly above
+        c = (sc.object.vertices.min(axis=0) + sc.object.vertices.max(axis=0)) / 2.0
+        d = np.array([1.0, -1.3, 0.9])
+        d /= np.linalg.norm(d)
+        cam = self.server.initial_camera
+        cam.position = tuple(c + d * sc.scale * 3.6)
+        cam.look_at = tuple(c)
+        cam.up = (0.0, 0.0, 1.0)
+
+    def _draw_contacts(self, g: Any) -> None:
+        for h in self._contact_nodes:
+            h.remove()
+        self._contact_nodes = []
+        for p in model.contact_parts(g, self.scene.scale):
+            node = self._mesh(f"/contacts/{p.name.split('/', 1)[1]}", p)
+            node.visible = bool(self._show["contacts"].value)
+            self._contact_nodes.append(node)
+
+    def _draw_arm(self, g: Any) -> None:
+        links = model.arm_links(self.result, g)
+        for name, v, f, p, q in links:
+            h = self._arm.get(name)
+            if h is None:
+                part = model.Part(name, "arm", v, f, model.OBSTACLE_COLORS["arm"])
+                h = self._mesh(f"/arm/{name}", part, flat_shading=True)
+                self._arm[name] = h
+            h.position = tuple(float(x) for x in p)
+            h.wxyz = tuple(float(x) for x in q)
+        shown = {name for name, *_ in links}
+        for name, h in self._arm.items():
+            if name not in shown:
+                h.visible = False
+
+    def _draw_start(self, g: Any) -> None:
+        if self._start_node is not None:
+            self._start_node.remove()
+            self._start_node = None
+        if g.candidate >= len(self.result.candidates):
+            return
+        c = self.result.candidates[g.candidate]
+        v, f = model.candidate_marker(c, self.scene.scale * 1.15)
+        part = model.Part("start", "candidates", v, f, (250, 200, 0))
+        self._start_node = self._mesh("/selected_start", part)
+        self._start_node.visible = bool(self._show["start"].value)
+
+    def _apply_visibility(self) -> None:
+        show = {k: bool(cb.value) for k, cb in self._show.items()}
+        self._object.visible = show["object"]
+        for h in self._prims:
+            h.visible = show["primitives"]
+        for h in self._obstacles:
+            h.visible = show["obstacles"]
+        for h in self._hand.values():
+            h.visible = show["hand"] and self._rank >= 0
+        for h in self._contact_nodes:
+            h.visible = show["contacts"]
+        for h in self._arm.values():
+            h.visible = show["arm"] and self._rank >= 0
+        if self._start_node is not None:
+            self._start_node.visible = show["start"]
+        for o, h in self._candidates.items():
+            box = self._outcome_boxes.get(o)
+            h.visible = show["candidates"] and (box is None or bool(box.value))
+
+    # ------------------------------------------------------------------ GUI
+    def _first_grasp(self) -> Any:
+        return self.result.grasps[0] if self.result.grasps else None
+
+    def _summary_text(self) -> str:
+        s = self.result.summary
+        name = self.result.scene.get("object", {}).get("name", "object")
+        per = s.seconds_per_force_closure
+        per_s = f"{per * 1e3:.2f} ms" if per is not None else "-"
+        lines = [
+            f"### {name}",
+            "| tested | F-C found | time | time / F-C |",
+            "|---:|---:|---:|---:|",
+            f"| {s.tested} | {s.force_closure} | {s.seconds * 1e3:.1f} ms | {per_s} |",
+        ]
+        return "\n".join(lines)
+
+    def _grasp_text(self, rank: int) -> str:
+        g = self.result.grasps[rank]
+        c = (
+            self.result.candidates[g.candidate]
+            if g.candidate < len(self.result.candidates)
+            else None
+        )
+        joints = ", ".join(f"{k} {np.degrees(v):.0f}°" for k, v in g.joints.items())
+        links = sorted({x.link for x in g.contacts})
+        return "\n".join(
+            [
+                f"**#{rank + 1} of {len(self.result.grasps)}**, quality ε = **{g.quality:.4f}**",
+                "",
+                f"candidate {g.candidate}"
+                + (f" ({c.preshape}, primitive {c.primitive})" if c else "")
+                + f", back-off {g.backoff_steps}",
+                "",
+                f"{len(g.contacts)} contacts on: {', '.join(links) or '-'}",
+                "",
+                f"joints: {joints}",
+            ]
+        )
+
+    def _build_gui(self) -> None:
+        gui = self.server.gui
+        gui.configure_theme(control_width="medium", show_share_button=False, dark_mode=False)
+        gui.set_panel_label("primgrasp")
+        gui.add_markdown(self._summary_text())
+        n = len(self.result.grasps)
+        with gui.add_folder("Ranked grasps"):
+            self._rank_slider = gui.add_slider(
+                "rank", min=1, max=max(n, 2), step=1, initial_value=1, disabled=n == 0
+            )
+            nav = gui.add_button_group("step", ("◀ better", "worse ▶"), disabled=n == 0)
+            self._grasp_md = gui.add_markdown("")
+
+        @self._rank_slider.on_update
+        def _(_: Any) -> None:
+            k = int(self._rank_slider.value) - 1
+            if 0 <= k < len(self.result.grasps):
+                self.select(k)
+
+        @nav.on_click
+        def _(_: Any) -> None:
+            step = -1 if nav.value.startswith("◀") else 1
+            k = min(max(self._rank + step, 0), len(self.result.grasps) - 1)
+            if k >= 0:
+                self.select(k)
+
+        with gui.add_folder("Show"):
+            self._show = {
+                "object": gui.add_checkbox("object", True),
+                "primitives": gui.add_checkbox("primitives (translucent)", False),
+                "obstacles": gui.add_checkbox(
+                    "obstacles and table", True, visible=bool(self.scene.obstacles)
+                ),
+                "hand": gui.add_checkbox("hand", True),
+                "arm": gui.add_checkbox(
+                    "arm", True, visible=bool(model.arm_links(self.result, self._first_grasp()))
+                ),
+                "contacts": gui.add_checkbox("contacts and friction cones", True),
+                "start": gui.add_checkbox("selected grasp's start", True),
+                "candidates": gui.add_checkbox("candidate starts (Figure 4)", False),
+            }
+        counts = {o: n for o, n in self.result.summary.outcomes.items() if n}
+        with gui.add_folder("Candidates by outcome"):
+            colours = ", ".join(f"{model.OUTCOME_COLOR_NAMES.get(o, 'grey')} = {o}" for o in counts)
+            gui.add_markdown(
+                f"Ball: palm centre; long arrow: approach; short arrow: thumb. {colours}."
+            )
+            self._outcome_boxes = {
+                o: gui.add_checkbox(f"{o} ({counts.get(o, 0)})", True)
+                for o in [*OUTCOMES, *[x for x in counts if x not in OUTCOMES]]
+                if o in counts or o in self._candidates
+            }
+        for cb in [*self._show.values(), *self._outcome_boxes.values()]:
+            cb.on_update(lambda _: self._apply_visibility())
+        if self._gws_on:
+            with gui.add_folder("Wrench space"):
+                self._gws_choice = gui.add_dropdown(
+                    "slice", GWS_CHOICES, initial_value=GWS_CHOICES[0]
+                )
+                self._gws_axes = gui.add_text("free axes", "fx,fy,tz", visible=False)
+                self._gws_md = gui.add_markdown("")
+                self._gws_img = gui.add_image(np.full((8, 8, 3), 255, np.uint8), label="slice")
+
+            @self._gws_choice.on_update
+            def _(_: Any) -> None:
+                self._gws_axes.visible = self._gws_choice.value == GWS_CHOICES[2]
+                self._schedule_gws()
+
+            @self._gws_axes.on_update
+            def _(_: Any) -> None:
+                self._schedule_gws()
+
+        self._apply_visibility()
+
+    # ------------------------------------------------------------------ wrench space
+    def _schedule_gws(self) -> None:
+        if self._gws_pool is None or self._rank < 0:
+            return
+        self._gws_generation += 1
+        gen, rank = self._gws_generation, self._rank
+        choice = self._gws_choice.value
+        axes_text = self._gws_axes.value
+        self._gws_md.content = "computing the wrench space ..."
+        self._gws_pool.submit(self._compute_gws, gen, rank, choice, axes_text)
+
+    def _compute_gws(self, gen: int, rank: int, choice: str, axes_text: str) -> None:
+        from PIL import Image
+
+        from primgrasp import gws
+
+        try:
+            space = self._gws_spaces.get(rank)
+            if space is None:
+                space = gws.grasp_wrench_space(
+                    self.result, self.result.grasps[rank], mesh=self.scene.mesh
+                )
+                self._gws_spaces[rank] = space
+            if gen != self._gws_generation:
+                return
+            if choice == GWS_CHOICES[0]:
+                axes = gws.FORCE_AXES
+            elif choice == GWS_CHOICES[1]:
+                axes = gws.TORQUE_AXES
+            else:
+                axes = gws.parse_axes(axes_text)
+            sl = gws.hull_slice(space, axes)
+            png = gws.slices_png(space, [sl], size_px=(420, 420))
+            import io
+
+            img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
+            w = space.weakest
+            text = (
+                f"ε = **{space.epsilon:.4f}** "
+                f"({'force closure' if space.force_closure else 'no force closure'}); "
+                f"{len(space.wrenches)} wrenches, {len(space.equations)} facets. "
+                "Weakest wrench (red, length ε): "
+                + ("-" if w is None else "(" + ", ".join(f"{x:+.3f}" for x in w) + ")")
+            )
+        except Exception as e:  # show the reason in the panel rather than lose it in a thread
+            text, img = f"wrench space unavailable: {e}", None
+        with self._lock:
+            if gen != self._gws_generation or self.server is None:
+                return
+            self._gws_md.content = text
+            if img is not None:
+                self._gws_img.image = img
+
+
+def _free_port(host: str) -> int:
+    import socket
+
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind((host if host not in ("", "0.0.0.0") else "127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def view_result(
+    result: PlanResult,
+    *,
+    host: str = "127.0.0.1",
+    port: int = 8080,
+    results_path: str | Path | None = None,
+    open_browser: bool = False,
+    on_ready: Any = None,
+) -> None:
+    """Serve the viewer for ``result`` until Ctrl-C. ``on_ready(viewer)`` is called once the
+    server listens (the CLI prints the address there); ``open_browser`` opens the page."""
+    viewer = GraspViewer(result, host=host, port=port, results_path=results_path)
+    if on_ready is not None:
+        on_ready(viewer)
+    if open_browser:
+        import webbrowser
+
+        webbrowser.open(viewer.url)
+    viewer.serve_forever()
