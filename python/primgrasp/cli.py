@@ -18,8 +18,8 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from primgrasp.api import generate_candidates
-from primgrasp.cli_view import gws, report, view, view_plan_result
 from primgrasp.api import plan as run_plan
+from primgrasp.cli_view import gws, report, view, view_plan_result
 from primgrasp.examples import EXAMPLES
 from primgrasp.results import PlanResult, ResultsError
 from primgrasp.scene import Scene, SceneError, example_scene, load_scene
