@@ -79,7 +79,7 @@ def grasps_table(result: PlanResult, top: int) -> Table:
     """The best grasps, in order of quality."""
     t = Table(title=f"Top {min(top, len(result.grasps))} grasps")
     for col in ("rank", "quality", "candidate", "preshape", "position [m]", "contacts", "back-off"):
-        t.add_column(col, justify="right" if col not in ("preshape",) else "left")
+        t.add_column(col, justify="right" if col not in ("preshape",) else "left", no_wrap=True)
     for i, g in enumerate(result.grasps[:top]):
         c = result.candidates[g.candidate]
         pos = ", ".join(f"{x:+.3f}" for x in g.position)
