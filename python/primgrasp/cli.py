@@ -19,6 +19,7 @@ from rich.table import Table
 
 from primgrasp.api import generate_candidates
 from primgrasp.api import plan as run_plan
+from primgrasp.cli_primitives import primitives as primitives_command
 from primgrasp.cli_view import gws, report, view, view_plan_result
 from primgrasp.examples import EXAMPLES
 from primgrasp.results import PlanResult, ResultsError
@@ -41,9 +42,25 @@ def _fail(msg: str) -> typer.Exit:
 
 def _scene(scene_file: Path | None, example: str | None) -> Scene:
     if (scene_file is None) == (example is None):
-        raise _fail("give a SCENE file or --example NAME (one of them)")
+        raise _fail("give a SCENE file, a MESH file or --example NAME (one of them)")
     try:
-        return example_scene(example) if example else load_scene(scene_file)  # type: ignore[arg-type]
+        if example:
+            return example_scene(example)
+        assert scene_file is not None
+        from primgrasp.fitting import is_mesh_file, scene_from_mesh
+
+        if not is_mesh_file(scene_file):
+            return load_scene(scene_file)
+        with err.status("no primitive model: fitting one"):
+            scene, model = scene_from_mesh(scene_file)
+        err.print(
+            f"[yellow]no primitive model for {scene_file}: fitted one on the fly:[/] "
+            f"{model.summary()}. To see or edit it: primgrasp primitives {scene_file} "
+            "--out scene.yaml",
+            highlight=False,
+            soft_wrap=True,
+        )
+        return scene
     except SceneError as e:
         raise _fail(str(e)) from e
 
@@ -209,6 +226,7 @@ def show(
 app.command()(view)
 app.command()(report)
 app.command()(gws)
+app.command(name="primitives")(primitives_command)
 
 
 if __name__ == "__main__":
