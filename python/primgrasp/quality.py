@@ -1,25 +1,110 @@
-"""Grasp quality for anyone's contacts: wrench sets and the Ferrari-Canny epsilon.
+"""Grasp quality for anyone's contacts: wrench sets, the exact Ferrari-Canny epsilon (L1 and
+L-infinity), force closure and the hull volume.
 
 Conventions: a contact is a point (3,) in metres, a unit normal (3,) pointing *into* the
-object and a friction coefficient. Each friction cone is a pyramid of ``edges`` force vectors
-with unit normal component (the L1 grasp wrench space); a wrench is (force (3,), torque (3,)),
-the torque taken about ``center`` and divided by ``max_radius`` so both parts are
-dimensionless. A wrench set is an array (n, 6).
+object and a friction coefficient (dimensionless, >= 0). Each friction cone is a pyramid of
+``edges`` force vectors with unit normal component; a wrench is (force (3,), torque (3,)), the
+torque taken about ``center`` (the centre of gravity, m) and divided by ``max_radius`` (the
+object's largest distance from ``center``, m), so all six coordinates are dimensionless. A
+wrench set is an array (n, 6) of float64.
+
+Measures (all exact; larger is better, 0 means no force closure):
+
+* ``epsilon_l1``: the Ferrari-Canny epsilon of the L1 grasp wrench space ``conv(W)`` (contact
+  normal forces summing to one), the paper's and GraspIt's default: :func:`epsilon`.
+* ``epsilon_linf``: the epsilon of the L-infinity space, the Minkowski sum over the contacts of
+  the convex hull of the contact's wrenches ``W_i`` and the origin (each contact pushing with up
+  to unit normal force, independently): :func:`epsilon_linf`. Never below ``epsilon_l1``.
+* ``volume``: the 6D volume of ``conv(W)`` (GraspIt's volume measure): :func:`volume`; as a
+  grasp measure (:func:`grasp_quality`) it is 0 without force closure.
+
+Soft fingers (off by default): ``soft_finger=gamma`` adds torsional friction about each contact
+normal, ``|torque about n| <= gamma * normal force``, with ``gamma`` the torsional friction
+coefficient in metres (for a circular patch of radius ``a``, about ``2 * mu * a / 3``). Each
+pyramid edge then becomes two wrenches, with a torque of ``+gamma n`` and ``-gamma n`` (divided
+by ``max_radius``) added; frictionless contacts stay single normal wrenches.
+
+Example::
+
+    from primgrasp import quality
+
+    w = quality.grasp_wrenches(points, normals, 0.5, cog, max_radius)  # (n * 8, 6)
+    quality.epsilon(w), quality.volume(w)
+    quality.epsilon_linf(points, normals, 0.5, cog, max_radius, soft_finger=0.005)
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from primgrasp import _core
 
+Measure = Literal["epsilon_l1", "epsilon_linf", "volume"]
+MEASURES: tuple[str, ...] = ("epsilon_l1", "epsilon_linf", "volume")
 
-def _wrench_array(wrenches: ArrayLike) -> np.ndarray:
+__all__ = [
+    "MEASURES",
+    "Measure",
+    "epsilon",
+    "epsilon_linf",
+    "grasp_quality",
+    "grasp_wrenches",
+    "is_force_closure",
+    "minkowski_epsilon",
+    "separating_wrench",
+    "volume",
+    "weakest_wrench",
+]
+
+
+def _wrench_array(wrenches: ArrayLike, what: str = "wrenches") -> np.ndarray:
     w = np.ascontiguousarray(wrenches, dtype=np.float64)
     if w.ndim != 2 or w.shape[1] != 6:
-        raise ValueError(f"wrenches: expected shape (n, 6), got {w.shape}")
+        raise ValueError(f"{what}: expected shape (n, 6), got {w.shape}")
     return w
+
+
+def _contact_args(
+    points: ArrayLike,
+    normals: ArrayLike,
+    friction: ArrayLike | float,
+    center: ArrayLike,
+    max_radius: float,
+    edges: int,
+    soft_finger: float | None,
+) -> tuple:
+    p = np.ascontiguousarray(points, dtype=np.float64)
+    n = np.ascontiguousarray(normals, dtype=np.float64)
+    if p.ndim == 1 and p.shape == (3,):
+        p = p.reshape(1, 3)
+    if n.ndim == 1 and n.shape == (3,):
+        n = n.reshape(1, 3)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise ValueError(f"points: expected shape (n, 3), got {p.shape}")
+    if n.shape != p.shape:
+        raise ValueError(f"normals: expected shape {p.shape} like points, got {n.shape}")
+    mu = np.asarray(friction, dtype=np.float64)
+    if mu.ndim == 0:
+        mu = np.full(len(p), float(mu))
+    if mu.shape != (len(p),):
+        raise ValueError(f"friction: expected a scalar or shape ({len(p)},), got {mu.shape}")
+    c = np.asarray(center, dtype=np.float64)
+    if c.shape != (3,):
+        raise ValueError(f"center: expected shape (3,), got {c.shape}")
+    sf = None if soft_finger is None else float(soft_finger)
+    return (
+        p,
+        n,
+        np.ascontiguousarray(mu),
+        [float(x) for x in c],
+        float(max_radius),
+        int(edges),
+        sf,
+    )
 
 
 def grasp_wrenches(
@@ -29,32 +114,103 @@ def grasp_wrenches(
     center: ArrayLike,
     max_radius: float,
     edges: int = 8,
+    *,
+    soft_finger: float | None = None,
 ) -> np.ndarray:
-    """The contact wrenches (n * edges, 6) of contacts at ``points`` (n, 3) with inward
-    ``normals`` (n, 3) and ``friction`` (n,) or a scalar; torques about ``center`` (3,) divided
-    by ``max_radius`` (m). A frictionless contact gives its single normal wrench."""
-    p = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
-    n = np.ascontiguousarray(normals, dtype=np.float64).reshape(-1, 3)
-    mu = np.broadcast_to(np.asarray(friction, dtype=np.float64), (len(p),)).copy()
-    c = np.asarray(center, dtype=np.float64).reshape(3)
-    return _core.grasp_wrenches(p, n, mu, [float(x) for x in c], float(max_radius), int(edges))
+    """The contact wrenches of contacts at ``points`` (n, 3) [m] with inward unit ``normals``
+    (n, 3) and ``friction`` (n,) or a scalar; torques about ``center`` (3,) [m] divided by
+    ``max_radius`` [m]. Returns (n * edges, 6): contact by contact, ``edges`` pyramid edges
+    each (``2 * edges`` with ``soft_finger``, the torsional friction coefficient in metres); a
+    frictionless contact gives its single normal wrench."""
+    return _core.quality_grasp_wrenches(
+        *_contact_args(points, normals, friction, center, max_radius, edges, soft_finger)
+    )
 
 
 def epsilon(wrenches: ArrayLike) -> float:
-    """Ferrari-Canny epsilon of a wrench set (n, 6): the distance from the origin to the nearest
-    facet of its convex hull, 0 when the origin is not strictly inside (no force closure)."""
-    w = _wrench_array(wrenches)
-    return _core.epsilon(w)[0]
+    """Ferrari-Canny epsilon of a wrench set (n, 6), exactly: the distance from the origin to
+    the nearest facet of its convex hull, 0 when the origin is not strictly inside (no force
+    closure), fewer than 7 wrenches or a set that does not span 6D."""
+    return _core.quality_epsilon(_wrench_array(wrenches))[0]
 
 
 def weakest_wrench(wrenches: ArrayLike) -> np.ndarray | None:
-    """The unit direction (6,) of the hull facet nearest the origin (the hardest wrench to
-    resist), or None without force closure."""
-    w = _wrench_array(wrenches)
-    d = _core.epsilon(w)[1]
+    """The outward unit normal (6,) of the hull facet nearest the origin (the wrench direction
+    the grasp is weakest in; the hardest disturbance is along its negative), or None without
+    force closure."""
+    d = _core.quality_epsilon(_wrench_array(wrenches))[1]
+    return None if d is None else np.asarray(d)
+
+
+def separating_wrench(wrenches: ArrayLike) -> np.ndarray | None:
+    """Without force closure, a unit direction ``u`` (6,) with ``u . w <= 0`` for every wrench
+    (a disturbance along ``-u`` cannot be resisted at all); None with force closure (and for
+    empty or all-zero sets)."""
+    d = _core.quality_epsilon(_wrench_array(wrenches))[2]
     return None if d is None else np.asarray(d)
 
 
 def is_force_closure(wrenches: ArrayLike) -> bool:
-    """True when the origin is strictly inside the convex hull of the wrenches."""
-    return epsilon(wrenches) > 0.0
+    """True when the origin is strictly inside the convex hull of the wrenches (n, 6); faster
+    than ``epsilon(w) > 0`` (the search stops once the origin is enclosed)."""
+    return _core.quality_is_force_closure(_wrench_array(wrenches))
+
+
+def volume(wrenches: ArrayLike) -> float:
+    """The 6D volume of the convex hull of a wrench set (n, 6), exactly (full hull by
+    Quickhull); 0 when the set does not span 6D. Force closure is not required."""
+    return _core.quality_volume(_wrench_array(wrenches))
+
+
+def minkowski_epsilon(groups: Sequence[ArrayLike]) -> float:
+    """Epsilon of the Minkowski sum over wrench groups ``G_i``, each (k_i, 6) (one per contact),
+    of the convex hull of ``G_i`` and the origin, exactly and without forming the sum; 0 unless
+    the origin is strictly inside. :func:`epsilon_linf` is this for a grasp's contacts."""
+    arrays = [_wrench_array(g, f"groups[{i}]") for i, g in enumerate(groups)]
+    w = np.concatenate(arrays) if arrays else np.zeros((0, 6))
+    return _core.quality_minkowski_epsilon(w, [len(a) for a in arrays])[0]
+
+
+def epsilon_linf(
+    points: ArrayLike,
+    normals: ArrayLike,
+    friction: ArrayLike | float,
+    center: ArrayLike,
+    max_radius: float,
+    edges: int = 8,
+    *,
+    soft_finger: float | None = None,
+) -> float:
+    """Epsilon of the L-infinity grasp wrench space of contacts given as for
+    :func:`grasp_wrenches`: the Minkowski sum of the contacts' cones truncated at unit normal
+    force (each contact independently), exactly; 0 without force closure."""
+    return grasp_quality(
+        points,
+        normals,
+        friction,
+        center,
+        max_radius,
+        edges,
+        measure="epsilon_linf",
+        soft_finger=soft_finger,
+    )
+
+
+def grasp_quality(
+    points: ArrayLike,
+    normals: ArrayLike,
+    friction: ArrayLike | float,
+    center: ArrayLike,
+    max_radius: float,
+    edges: int = 8,
+    *,
+    measure: Measure = "epsilon_l1",
+    soft_finger: float | None = None,
+) -> float:
+    """The quality of contacts given as for :func:`grasp_wrenches` by ``measure``
+    (``"epsilon_l1"``, ``"epsilon_linf"`` or ``"volume"``; see the module documentation), the
+    planner's measures; 0 without force closure."""
+    if measure not in MEASURES:
+        raise ValueError(f"measure: expected one of {', '.join(MEASURES)}, got {measure!r}")
+    args = _contact_args(points, normals, friction, center, max_radius, edges, soft_finger)
+    return _core.quality_evaluate(*args, measure)

@@ -5,7 +5,8 @@
 mod quality {
     use primgrasp_core::nalgebra::{Matrix5, Matrix6, Point3, Vector3, Vector6};
     use primgrasp_core::quality::{
-        epsilon_l1, grasp_wrenches, is_force_closure, ContactPoint, Wrench, WrenchParams,
+        contact_wrenches, epsilon_l1, epsilon_linf, epsilon_support, grasp_wrenches,
+        is_force_closure, ContactPoint, MinkowskiSum, SupportMap, Tolerances, Wrench, WrenchParams,
     };
 
     // ---------------------------------------------------------------------------------------------
@@ -101,7 +102,11 @@ mod quality {
             let mut k = 6;
             loop {
                 if k == 0 {
-                    return if found && min_offset > 1e-10 * s { min_offset } else { 0.0 };
+                    return if found && min_offset > 1e-10 * s {
+                        min_offset
+                    } else {
+                        0.0
+                    };
                 }
                 k -= 1;
                 if idx[k] < n - 6 + k {
@@ -118,7 +123,10 @@ mod quality {
     /// `|a - b| <= 1e-9 max(a, b)` plus a floor of `1e-12` times the wrench scale.
     fn assert_close(got: f64, want: f64, s: f64, what: &str) {
         let tol = 1e-9 * got.abs().max(want.abs()) + 1e-12 * s;
-        assert!((got - want).abs() <= tol, "{what}: epsilon_l1 = {got:e}, reference = {want:e}");
+        assert!(
+            (got - want).abs() <= tol,
+            "{what}: epsilon_l1 = {got:e}, reference = {want:e}"
+        );
     }
 
     /// The returned weakest direction is a unit vector whose plane at distance epsilon supports
@@ -127,21 +135,35 @@ mod quality {
         let r = epsilon_l1(ws);
         let s = scale_of(ws);
         let n = if r.epsilon > 0.0 {
-            assert!(r.separating_direction.is_none(), "{what}: separating direction with FC");
-            r.weakest_direction.unwrap_or_else(|| panic!("{what}: no weakest direction"))
+            assert!(
+                r.separating_direction.is_none(),
+                "{what}: separating direction with FC"
+            );
+            r.weakest_direction
+                .unwrap_or_else(|| panic!("{what}: no weakest direction"))
         } else {
-            assert!(r.weakest_direction.is_none(), "{what}: weakest direction without FC");
-            r.separating_direction.unwrap_or_else(|| panic!("{what}: no separating direction"))
+            assert!(
+                r.weakest_direction.is_none(),
+                "{what}: weakest direction without FC"
+            );
+            r.separating_direction
+                .unwrap_or_else(|| panic!("{what}: no separating direction"))
         };
         assert!((n.norm() - 1.0).abs() < 1e-12, "{what}: direction not unit");
-        let h = ws.iter().map(|w| n.dot(w)).fold(f64::NEG_INFINITY, f64::max);
+        let h = ws
+            .iter()
+            .map(|w| n.dot(w))
+            .fold(f64::NEG_INFINITY, f64::max);
         assert!(
             h <= r.epsilon + 1e-9 * s,
             "{what}: wrench beyond the facet by {:e}",
             h - r.epsilon
         );
         if r.epsilon > 0.0 {
-            assert!(h >= r.epsilon - 1e-9 * s, "{what}: facet plane does not touch the set");
+            assert!(
+                h >= r.epsilon - 1e-9 * s,
+                "{what}: facet plane does not touch the set"
+            );
         }
         r.epsilon
     }
@@ -206,8 +228,9 @@ mod quality {
         let mut tally = Tally::default();
         for case in 0..300 {
             let n = 10 + rng.below(5);
-            let ws: Vec<Wrench> =
-                (0..n).map(|_| Wrench::from_fn(|_, _| rng.below(3) as f64 - 1.0)).collect();
+            let ws: Vec<Wrench> = (0..n)
+                .map(|_| Wrench::from_fn(|_, _| rng.below(3) as f64 - 1.0))
+                .collect();
             compare(&ws, &format!("lattice case {case} (n = {n})"), &mut tally);
         }
         println!(
@@ -240,7 +263,11 @@ mod quality {
             let cog = Point3::from(rng.unit3() * rng.range(0.0, 0.3));
             let p = WrenchParams::new(cog, 1.3).with_edges(edges);
             let ws = grasp_wrenches(&cs, &p);
-            compare(&ws, &format!("grasp case {case} ({contacts} x {edges})"), &mut tally);
+            compare(
+                &ws,
+                &format!("grasp case {case} ({contacts} x {edges})"),
+                &mut tally,
+            );
         }
         println!(
             "grasp: {} FC, {} not, max rel. error {:e}",
@@ -308,17 +335,25 @@ mod quality {
         let mut rng = Rng(5);
         for case in 0..100 {
             let basis: Vec<Wrench> = (0..5).map(|_| rng.gauss6()).collect();
-            let offset = if case % 2 == 0 { Wrench::zeros() } else { rng.gauss6() };
+            let offset = if case % 2 == 0 {
+                Wrench::zeros()
+            } else {
+                rng.gauss6()
+            };
             let n = 8 + rng.below(7);
-            let ws: Vec<Wrench> =
-                (0..n).map(|_| basis.iter().fold(offset, |acc, b| acc + b * rng.gauss())).collect();
+            let ws: Vec<Wrench> = (0..n)
+                .map(|_| basis.iter().fold(offset, |acc, b| acc + b * rng.gauss()))
+                .collect();
             assert_eq!(brute_force_epsilon(&ws), 0.0, "reference, case {case}");
             let r = epsilon_l1(&ws);
             assert_eq!(r.epsilon, 0.0, "case {case}");
             assert!(!is_force_closure(&ws));
             let u = r.separating_direction.unwrap();
             for b in &basis {
-                assert!(u.dot(b).abs() < 1e-9 * b.norm(), "case {case}: direction not normal");
+                assert!(
+                    u.dot(b).abs() < 1e-9 * b.norm(),
+                    "case {case}: direction not normal"
+                );
             }
             check_support(&ws, &format!("flat case {case}"));
         }
@@ -377,7 +412,10 @@ mod quality {
         for k in [1e-200, 1e-30, 3.7, 1e30, 1e200] {
             let scaled: Vec<Wrench> = ws.iter().map(|w| w * k).collect();
             let got = epsilon_l1(&scaled).epsilon;
-            assert!((got - want * k).abs() <= 1e-13 * want * k, "scale {k}: {got:e}");
+            assert!(
+                (got - want * k).abs() <= 1e-13 * want * k,
+                "scale {k}: {got:e}"
+            );
         }
     }
 
@@ -432,7 +470,9 @@ mod quality {
     }
 
     fn support(ws: &[Wrench], u: &Wrench) -> f64 {
-        ws.iter().map(|w| u.dot(w)).fold(f64::NEG_INFINITY, f64::max)
+        ws.iter()
+            .map(|w| u.dot(w))
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     #[test]
@@ -443,7 +483,11 @@ mod quality {
             assert_eq!(ws.len(), contacts * 8);
             let t = std::time::Instant::now();
             let eps = check_support(&ws, &format!("large case {case}"));
-            assert!(t.elapsed().as_secs_f64() < 2.0, "too slow: {:?}", t.elapsed());
+            assert!(
+                t.elapsed().as_secs_f64() < 2.0,
+                "too slow: {:?}",
+                t.elapsed()
+            );
             assert!(
                 eps > 0.0,
                 "{contacts} contacts on a sphere with mu 0.5 should be force closure"
@@ -466,7 +510,12 @@ mod quality {
             for i in (1..shuffled.len()).rev() {
                 shuffled.swap(i, rng.below(i + 1));
             }
-            assert_close(epsilon_l1(&shuffled).epsilon, eps, 1.0, "shuffled large set");
+            assert_close(
+                epsilon_l1(&shuffled).epsilon,
+                eps,
+                1.0,
+                "shuffled large set",
+            );
         }
     }
 
@@ -486,6 +535,162 @@ mod quality {
         }
     }
 
+    #[test]
+    fn nearly_coplanar_lattice_sets_are_certified_and_independent_of_order() {
+        // Lattice points moved by 1e-13 to 1e-8: many points within about the tolerances of
+        // each other's facet planes, the hardest case for a floating-point hull (see the
+        // "Robustness" section of the epsilon module).
+        let mut rng = Rng(12);
+        let mut fc = 0;
+        for case in 0..900_i32 {
+            let n = 10 + rng.below(50);
+            let noise = 10f64.powi(-8 - case % 6);
+            let ws: Vec<Wrench> = (0..n)
+                .map(|_| {
+                    Wrench::from_fn(|_, _| rng.below(3) as f64 - 1.0 + noise * rng.range(-0.5, 0.5))
+                })
+                .collect();
+            let what = format!("noisy lattice case {case} (noise {noise:e})");
+            let eps = check_support(&ws, &what);
+            let mut rev = ws.clone();
+            rev.reverse();
+            assert_close(epsilon_l1(&rev).epsilon, eps, scale_of(&ws), &what);
+            assert_eq!(is_force_closure(&ws), eps > 0.0, "{what}");
+            fc += (eps > 0.0) as usize;
+        }
+        assert!(fc > 300, "only {fc} force-closure cases");
+    }
+
+    // ---------------------------------------------------------------------------------------------
+    // (e) The L-infinity space: the Minkowski sum of conv({0} and each contact's wrenches),
+    // searched through its support function, against the brute force on the explicit sum.
+
+    /// Every sum of one point per group, taken from the group and the origin.
+    fn explicit_sum(groups: &[Vec<Wrench>]) -> Vec<Wrench> {
+        let mut out = vec![Wrench::zeros()];
+        for g in groups {
+            let mut next = Vec::with_capacity(out.len() * (g.len() + 1));
+            for s in &out {
+                next.push(*s);
+                next.extend(g.iter().map(|w| s + w));
+            }
+            out = next;
+        }
+        out
+    }
+
+    fn contact_groups(cs: &[ContactPoint], p: &WrenchParams) -> Vec<Vec<Wrench>> {
+        cs.iter()
+            .map(|c| {
+                let mut g = Vec::new();
+                contact_wrenches(c, p, &mut g);
+                g
+            })
+            .collect()
+    }
+
+    #[test]
+    fn minkowski_sums_match_brute_force_on_their_explicit_point_sets() {
+        // Random groups (2 of them, at most 20 candidate points) so that the brute force over
+        // all 6-subsets stays cheap; the support search never sees the explicit points.
+        let mut rng = Rng(40);
+        let mut tally = Tally::default();
+        let shapes: [&[usize]; 4] = [&[1, 9], &[1, 9], &[2, 5], &[3, 4]];
+        for case in 0..240 {
+            let sizes = shapes[case % shapes.len()];
+            let shift = rng.gauss6() * rng.range(0.0, 0.3);
+            let groups: Vec<Vec<Wrench>> = sizes
+                .iter()
+                .map(|&m| (0..m).map(|_| rng.gauss6() + shift).collect())
+                .collect();
+            let sum = explicit_sum(&groups);
+            assert!(sum.len() <= 20);
+            let want = brute_force_epsilon(&sum);
+            let got = epsilon_support(&MinkowskiSum::new(&groups), &Tolerances::DEFAULT).epsilon;
+            assert_close(got, want, scale_of(&sum), &format!("minkowski case {case}"));
+            if want > 0.0 {
+                tally.fc += 1;
+                tally.max_rel = tally.max_rel.max((got - want).abs() / want);
+            } else {
+                tally.not_fc += 1;
+            }
+        }
+        println!(
+            "minkowski: {} FC, {} not, max rel. error {:e}",
+            tally.fc, tally.not_fc, tally.max_rel
+        );
+        assert!(
+            tally.fc >= 10 && tally.not_fc >= 20,
+            "{} / {}",
+            tally.fc,
+            tally.not_fc
+        );
+    }
+
+    #[test]
+    fn linf_support_search_matches_the_explicit_sum_on_three_and_four_contacts() {
+        let mut rng = Rng(41);
+        let mut fc = 0;
+        for case in 0..60 {
+            let k = 3 + case % 2;
+            let cs: Vec<ContactPoint> = (0..k)
+                .map(|_| {
+                    let u = rng.unit3();
+                    ContactPoint::new(Point3::from(u), -u, rng.range(0.2, 1.2))
+                })
+                .collect();
+            let p = WrenchParams::new(Point3::from(rng.unit3() * 0.1), 1.0).with_edges(4);
+            let groups = contact_groups(&cs, &p);
+            let sum = explicit_sum(&groups);
+            let want = epsilon_l1(&sum);
+            let got = epsilon_support(&MinkowskiSum::new(&groups), &Tolerances::DEFAULT);
+            assert_close(
+                got.epsilon,
+                want.epsilon,
+                scale_of(&sum),
+                &format!("case {case}"),
+            );
+            // L1 inside L-infinity: same verdict, never a larger epsilon.
+            let l1 = epsilon_l1(&grasp_wrenches(&cs, &p)).epsilon;
+            assert_eq!(l1 > 0.0, got.epsilon > 0.0, "case {case}");
+            assert!(l1 <= got.epsilon + 1e-12, "case {case}");
+            if got.epsilon > 0.0 {
+                fc += 1;
+                // The weakest direction certifies the value through the support function.
+                let n = got.weakest_direction.unwrap();
+                let h = MinkowskiSum::new(&groups).support_point(&n).dot(&n);
+                assert!(
+                    (h - got.epsilon).abs() <= 1e-9 * scale_of(&sum),
+                    "case {case}"
+                );
+            }
+        }
+        assert!(fc >= 15, "only {fc} force-closure cases");
+    }
+
+    #[test]
+    fn linf_large_grasps_are_supported_and_not_undercut() {
+        let mut rng = Rng(42);
+        for contacts in [6, 12, 30] {
+            let cs: Vec<ContactPoint> = (0..contacts)
+                .map(|_| {
+                    let u = rng.unit3();
+                    ContactPoint::new(Point3::from(u), -u, 0.5)
+                })
+                .collect();
+            let p = WrenchParams::default();
+            let sum = MinkowskiSum::from_contacts(&cs, &p);
+            assert_eq!(sum.groups(), contacts);
+            let r = epsilon_linf(&cs, &p);
+            assert!(r.epsilon > 0.0);
+            assert!(r.epsilon >= epsilon_l1(&grasp_wrenches(&cs, &p)).epsilon);
+            for _ in 0..2000 {
+                let u = rng.gauss6().normalize();
+                assert!(sum.support_point(&u).dot(&u) >= r.epsilon - 1e-12);
+            }
+        }
+    }
+
     /// Timing of single epsilon calls; run with
     /// `cargo test --release -p primgrasp-core --test quality_epsilon -- --ignored --nocapture`.
     #[test]
@@ -493,8 +698,9 @@ mod quality {
     fn time_epsilon_calls() {
         let mut rng = Rng(11);
         for contacts in [3, 6, 12, 40] {
-            let sets: Vec<Vec<Wrench>> =
-                (0..200).map(|_| sphere_grasp(&mut rng, contacts, 0.5)).collect();
+            let sets: Vec<Vec<Wrench>> = (0..200)
+                .map(|_| sphere_grasp(&mut rng, contacts, 0.5))
+                .collect();
             let t = std::time::Instant::now();
             let mut acc = 0.0;
             let mut verts = 0;

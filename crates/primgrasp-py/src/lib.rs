@@ -5,6 +5,8 @@
 //! while a plan runs: the plan runs on a worker thread and the calling thread wakes every few
 //! milliseconds, with the GIL, to report progress and to notice Ctrl-C.
 
+mod quality_bindings;
+
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
@@ -480,6 +482,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(arm_palm_pose, m)?)?;
     m.add_function(wrap_pyfunction!(arm_links, m)?)?;
     m.add_function(wrap_pyfunction!(arm_inverse, m)?)?;
+    quality_bindings::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,49 +1,62 @@
-//! The Ferrari-Canny epsilon quality of the L1 grasp wrench space, computed exactly without
-//! building the full 6D convex hull.
+//! The Ferrari-Canny epsilon quality, computed exactly without building the full 6D convex
+//! hull, for an explicit wrench set (the L1 grasp wrench space, [`epsilon_l1`]) or for any
+//! polytope given by a support function ([`epsilon_support`], used for the L-infinity grasp
+//! wrench space in [`super::linf`]).
 //!
 //! # Definition
 //!
-//! Let `W = {w_1 .. w_N}` be the pyramid-edge wrenches of a grasp (see [`super::wrench`]) and
-//! `H = conv(W)` the L1 grasp wrench space. The grasp has force closure when the origin lies
-//! strictly inside `H`; then
+//! Let `H` be a convex polytope in R^6: `H = conv(W)` for the pyramid-edge wrenches
+//! `W = {w_1 .. w_N}` of a grasp (see [`super::wrench`]), or any polytope with support function
+//! `h(u) = max over x in H of u . x`. The grasp has force closure when the origin lies strictly
+//! inside `H`; then
 //!
 //! ```text
-//!     epsilon = dist(0, boundary of H) = min over facets F of H of  d_F,
+//!     epsilon = dist(0, boundary of H) = min over facets F of H of d_F = min over unit u of h(u),
 //! ```
 //!
 //! where facet `F` lies in the hyperplane `{x : n_F . x = d_F}` with outward unit normal `n_F`.
-//! Equivalently `epsilon = min over unit u of h(u)`, `h(u) = max_i u . w_i` the support function.
 //! Without force closure `epsilon = 0` (GraspIt reports -1).
 //!
 //! # Algorithm: an expanding inner polytope (beneath-beyond restricted to support points)
 //!
-//! 1. **Initial simplex.** Seven affinely independent wrenches are chosen greedily: the one
-//!    farthest from the mean, then repeatedly the one farthest from the affine hull of those
-//!    chosen so far (Gram-Schmidt with pivoting on the residual). If at some step every residual
-//!    is below the rank tolerance, `W` lies (numerically) in a hyperplane, `H` has no interior
-//!    and the result is 0; the hyperplane normal, oriented so that no wrench has a positive
-//!    component along it, is reported as the separating direction.
-//! 2. **Inner polytope.** `P` is a simplicial polytope whose vertices are input wrenches, kept
-//!    as a list of facets (6 vertex indices, outward unit normal `n`, offset `d`, so that
-//!    `n . x <= d` on `P`). Normals are oriented with a fixed interior point, the centroid of the
-//!    initial simplex, which stays inside `P` because `P` only grows.
+//! 1. **Initial simplex.** Seven affinely independent points of `H`. For an explicit set they
+//!    are chosen greedily: the wrench farthest from the mean, then repeatedly the one farthest
+//!    from the affine hull of those chosen so far (Gram-Schmidt with pivoting on the residual).
+//!    For a support function, the first is a support point, and each next one is the support
+//!    point in `+u` or `-u` farther from the affine hull, `u` a unit vector orthogonal to it (a
+//!    full-dimensional set has positive width along every such `u`). If at some step no point
+//!    is farther than the rank tolerance, `H` lies (numerically) in a hyperplane, has no
+//!    interior and the result is 0; the hyperplane normal, oriented so that no point has a
+//!    positive component along it, is reported as the separating direction.
+//! 2. **Inner polytope.** `P` is a simplicial polytope whose vertices are points of `H` (input
+//!    wrenches or support points), kept as facets (6 vertex indices, outward unit normal `n`,
+//!    offset `d`, so that `n . x <= d` on `P`) with their adjacency (the crate-private `hull`
+//!    module, `quality/hull.rs`). Normals are oriented with a fixed interior point, the centroid
+//!    of the initial simplex, which stays inside `P` because `P` only grows. A binary heap keyed
+//!    by offset gives the nearest facet.
 //! 3. **Loop.** Take the facet `F` of `P` with the smallest `d` (negative while the origin is
-//!    still outside `P`) and find the support wrench `w* = argmax_i n_F . w_i` among the wrenches
-//!    that are not yet vertices of `P`.
-//!    * If `n_F . w* - d_F <= tol`, the plane of `F` supports all of `H`: return `d_F` with
-//!      `n_F` as the weakest direction, or 0 if `d_F <= tol_fc` (the origin is on or outside the
+//!    still outside `P`) and find a support point `w*` of `H` in direction `n_F`: for an
+//!    explicit set the wrench maximising `n_F . w` among those that are not yet vertices of `P`,
+//!    for a support function `w* = argmax h(n_F)`.
+//!    * If `n_F . w* - d_F <= tol`, the plane of `F` supports all of `H`: return `d_F` with `n_F`
+//!      as the weakest direction, or 0 if `d_F <= tol_fc` (the origin is on or outside the
 //!      boundary: no force closure) with `n_F` as the separating direction.
-//!    * Otherwise `w*` lies beyond `F`: add it to `P` (beneath-beyond step). Every facet that
-//!      sees `w*` (`n . w* - d > tol`, and `F` itself) is removed; the horizon is the set of
-//!      ridges (5-vertex faces) that occur in an odd number (in exact arithmetic: exactly one)
-//!      of the removed facets; each horizon ridge together with `w*` forms a new facet.
+//!    * Otherwise `w*` lies beyond `F`: add it to `P` (beneath-beyond step). The facets that see
+//!      `w*` are found by a breadth-first search from `F` over the adjacency; the ridges between
+//!      a visible and a kept facet form the horizon; each horizon ridge together with `w*` forms
+//!      a new facet, whose normal is a positive combination of the two normals at its ridge (see
+//!      `quality/hull.rs` for the visibility rule, this construction, its accuracy check and
+//!      the global fallback for near-degenerate input).
+//! 4. **Certificate.** When the loop stops, the plane of `F` is checked once more against every
+//!    point, the vertices of `P` included (`O(N)`; for a support function the support point
+//!    already is the maximum over all of `H`). See "Robustness" for what happens if it fails.
 //!
 //! # Why the answer is exact
 //!
 //! Suppose the loop stops at facet `F` with `d_F > 0`.
-//! * *Upper bound.* The plane `n_F . x = d_F` has every wrench on its inner side, so
-//!   `H ⊆ {n_F . x <= d_F}` and `dist(0, ∂H) <= d_F`.
-//! * *Lower bound.* `P ⊆ H` (its vertices are input wrenches), the origin is inside `P` because
+//! * *Upper bound.* The plane `n_F . x = d_F` has all of `H` on its inner side (every wrench
+//!   passed the certificate of step 4), so `H ⊆ {n_F . x <= d_F}` and `dist(0, ∂H) <= d_F`.
+//! * *Lower bound.* `P ⊆ H` (its vertices are points of `H`), the origin is inside `P` because
 //!   every facet has `d >= d_F > 0`, and `dist(0, ∂P) = min_F d_F` for a convex polytope. Hence
 //!   `dist(0, ∂H) >= dist(0, ∂P) = d_F`. (More directly: the ray from the origin towards the
 //!   nearest point of `∂H` leaves `P` through some facet, whose plane then passes within that
@@ -53,34 +66,65 @@
 //! So `epsilon = d_F`: the nearest facet of `P` *is* the nearest facet of `H`, found without
 //! computing the other facets of `H`. If instead the loop stops with `d_F <= tol_fc`, the
 //! supporting plane separates the origin from the interior of `H` (or touches it), which is
-//! exactly the absence of force closure.
+//! exactly the absence of force closure. The force-closure test [`is_force_closure`] runs the
+//! same loop but stops as soon as the nearest facet of `P` has `d > tol_fc`: then the origin is
+//! strictly inside `P ⊆ H`, and otherwise the loop ends with the certificate above.
 //!
 //! # Why it terminates
 //!
-//! Every expansion turns a wrench that is not yet a vertex of `P` into one (the support search
-//! skips vertices, which lie on or beneath every facet of `P`), so there are at most `N - 7`
-//! expansions; once all wrenches are vertices the support test passes trivially. Each expansion
-//! costs `O(N + #facets)`.
+//! Every expansion turns a point that is not yet a vertex of `P` into one: for an explicit set
+//! the support search skips vertices, and a support point beyond a facet of `P` is not on or
+//! beneath it, so it is not a vertex either. `H` has finitely many vertices (at most `N` for an
+//! explicit set), and support points are vertices of `H` (the support function must return
+//! one; [`MinkowskiSum`](super::linf::MinkowskiSum) does). So there are at most `N - 7`
+//! expansions; once all wrenches are vertices the support test passes trivially. Each
+//! expansion costs `O(N)` for the support point plus `O(visible + new facets)`.
+//!
+//! # Robustness
+//!
+//! Floating-point beneath-beyond fails in one known way: points nearly coplanar with facets at
+//! about the scale of the visibility tolerance can make visibility decisions that exact
+//! arithmetic would not, and bend the surface so that a vertex of `P` ends up beyond a facet.
+//! The certificate of step 4 detects exactly this (it is also what the upper bound needs), and
+//! then the search is run again, from the same initial simplex:
+//!
+//! 1. with the visibility tolerance at the support tolerance (`1e-11 s`), the normal case;
+//! 2. with a visibility tolerance 1000 times smaller, which moves the sensitive band of
+//!    near-coplanarity away from where the input has it;
+//! 3. (explicit sets only) on the input moved by a deterministic pseudo-random perturbation of
+//!    at most `1e-12 s` per coordinate, which leaves no exact or near-exact coplanarity at that
+//!    scale; the result is then exact for the perturbed set, within about `1e-12 s` of the
+//!    input's.
+//!
+//! The first certified attempt is returned (the last one if none is). On grasp, random and
+//! lattice sets the first attempt is certified; lattice sets moved by `1e-10` to `1e-12` need the
+//! second one in a few percent of cases (see the `quality_epsilon` tests and
+//! `tests/test_quality_qhull.py`, which compare such sets with qhull).
 //!
 //! # Numerics
 //!
-//! All tolerances are relative to the scale `s = max_i |w_i|` of the wrench set and live in
-//! [`Tolerances`]. A facet's hyperplane is the null vector of the 5x6 matrix of vertex
-//! differences, found by Gaussian elimination with pivoting: the free coordinate is the one in
-//! which the replaced facet's normal is largest, with complete pivoting and then Gram-Schmidt as
-//! fallbacks below a fixed relative pivot size of `1e-14`. Pivoted elimination is backward
-//! stable, so the computed plane passes through its six vertices to rounding accuracy even for
-//! badly shaped facets, which is all the exactness argument needs. Points are added only when
-//! they lie beyond a facet by more than the support tolerance, so every new facet has a height of
-//! at least that tolerance above its horizon ridge; exactly coplanar points (common in grasp
-//! wrench sets) are therefore never split into degenerate slivers. The computation is
-//! deterministic: no hashing, stable facet order, first index on ties.
+//! All tolerances are relative to the scale `s` of the set (`max_i |w_i|`, or the bound of
+//! [`SupportMap::radius`]) and live in [`Tolerances`]; the points are first divided by a power
+//! of two near `max |w_ij|` (exact), so any units work. Facet planes either combine the two
+//! normals at the horizon ridge and are verified against all six vertices, or come from
+//! pivoted (backward-stable) elimination, so every plane passes through its six vertices to
+//! rounding accuracy even for badly shaped facets, which is all the exactness argument needs.
+//! Points are added only when they lie beyond a facet by more than the support tolerance, so
+//! every new facet has a height of at least that tolerance above its horizon ridge; exactly
+//! coplanar points (common in grasp wrench sets) are therefore never split into degenerate
+//! slivers. The computation is deterministic: no randomness (the hash table only pairs exact
+//! keys, the perturbation of attempt 3 is a fixed sequence), first index on ties.
 //!
-//! Results agree with an exhaustive facet enumeration to about `1e-12` relative on random and
-//! lattice sets (see the `quality_epsilon` tests). The reported epsilon may differ from the true
-//! one by up to the support tolerance in near-degenerate configurations (a wrench within
-//! `support * s` of the nearest facet's plane).
+//! Results agree with an exhaustive facet enumeration and with qhull to about `1e-12` relative
+//! on random, lattice and grasp sets (see the `quality_epsilon` tests and
+//! `tests/test_quality_qhull.py`). The reported epsilon may differ from the true one by up to
+//! the support tolerance in near-degenerate configurations (a wrench within `support * s` of the
+//! nearest facet's plane).
 
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use super::hull::{complement, dot, initial_simplex, norm, sub, Hull, Start, V6};
 use super::wrench::Wrench;
 use nalgebra::Vector6;
 
@@ -102,8 +146,11 @@ pub struct Tolerances {
 
 impl Tolerances {
     /// The default relative tolerances.
-    pub const DEFAULT: Tolerances =
-        Tolerances { rank: 1e-10, support: 1e-11, force_closure: 1e-10 };
+    pub const DEFAULT: Tolerances = Tolerances {
+        rank: 1e-10,
+        support: 1e-11,
+        force_closure: 1e-10,
+    };
 }
 
 impl Default for Tolerances {
@@ -112,12 +159,7 @@ impl Default for Tolerances {
     }
 }
 
-/// Relative size (against the largest entry) below which a pivot or Gram-Schmidt residual of a
-/// facet-hyperplane solve counts as zero, switching to the next, more robust solver. This only
-/// guards the linear algebra; the geometric decisions use [`Tolerances`].
-const PIVOT_REL: f64 = 1e-14;
-
-/// Result of [`epsilon_l1`].
+/// Result of [`epsilon_l1`] and [`epsilon_support`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EpsilonResult {
     /// The Ferrari-Canny epsilon: distance from the origin to the nearest facet of the convex
@@ -134,7 +176,7 @@ pub struct EpsilonResult {
     /// disturbance along `-u` cannot be resisted at all. `None` with force closure, and for
     /// empty, all-zero or non-finite input.
     pub separating_direction: Option<Vector6<f64>>,
-    /// Number of wrenches that became vertices of the inner polytope (7 for the initial simplex
+    /// Number of points that became vertices of the inner polytope (7 for the initial simplex
     /// plus one per expansion; 0 if no simplex was built). A measure of the work done.
     pub vertices_used: usize,
 }
@@ -146,7 +188,12 @@ impl EpsilonResult {
     }
 
     fn zero(dir: Option<Vector6<f64>>, vertices_used: usize) -> Self {
-        Self { epsilon: 0.0, weakest_direction: None, separating_direction: dir, vertices_used }
+        Self {
+            epsilon: 0.0,
+            weakest_direction: None,
+            separating_direction: dir,
+            vertices_used,
+        }
     }
 }
 
@@ -164,7 +211,7 @@ pub fn epsilon_l1(wrenches: &[Wrench]) -> EpsilonResult {
 
 /// [`epsilon_l1`] with explicit relative tolerances (same panics).
 pub fn epsilon_l1_with(wrenches: &[Wrench], tol: &Tolerances) -> EpsilonResult {
-    solve(wrenches, tol, false)
+    solve_points(wrenches, tol, false)
 }
 
 /// Whether the origin lies strictly inside the convex hull of the wrenches (force closure).
@@ -172,349 +219,385 @@ pub fn epsilon_l1_with(wrenches: &[Wrench], tol: &Tolerances) -> EpsilonResult {
 /// Same search as [`epsilon_l1`], but it stops as soon as the inner polytope contains the
 /// origin with margin, which is usually much earlier. Same panics as [`epsilon_l1`].
 pub fn is_force_closure(wrenches: &[Wrench]) -> bool {
-    solve(wrenches, &Tolerances::DEFAULT, true).epsilon > 0.0
+    solve_points(wrenches, &Tolerances::DEFAULT, true).epsilon > 0.0
 }
 
-type V6 = [f64; 6];
-
-#[inline]
-fn dot(a: &V6, b: &V6) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5]
+/// A convex polytope in wrench space given by its support function, for [`epsilon_support`].
+///
+/// The polytope must have finitely many vertices, and [`support_point`](Self::support_point)
+/// must return one of them (this guarantees termination; see the module documentation).
+pub trait SupportMap {
+    /// A vertex `x` of the polytope maximising `u . x` (`u` is a unit vector).
+    fn support_point(&self, u: &Wrench) -> Wrench;
+    /// An upper bound on `|x|` over the polytope, of the order of the largest one: the scale
+    /// that the relative [`Tolerances`] are multiplied by.
+    fn radius(&self) -> f64;
 }
 
-#[inline]
-fn sub(a: &V6, b: &V6) -> V6 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3], a[4] - b[4], a[5] - b[5]]
-}
-
-/// `u -= (q . u) q`
-#[inline]
-fn project_out(u: &mut V6, q: &V6) {
-    let c = dot(q, u);
-    for k in 0..6 {
-        u[k] -= c * q[k];
+/// Epsilon (distance from the origin to the nearest facet, 0 unless the origin is strictly
+/// inside) of a polytope given by its support function, by the same exact expanding search as
+/// [`epsilon_l1`] with support queries instead of a scan of explicit points.
+///
+/// A non-finite or zero radius, or non-finite support points, give epsilon 0. The search adds at
+/// most `2^25 - 8` support points and then stops with the nearest facet found so far (a lower
+/// bound); this only matters for polytopes with tens of millions of vertices near the origin.
+pub fn epsilon_support<S: SupportMap + ?Sized>(set: &S, tol: &Tolerances) -> EpsilonResult {
+    let r = set.radius();
+    if !(r.is_finite() && r > 0.0) {
+        return EpsilonResult::zero(None, 0);
     }
-}
-
-fn norm(a: &V6) -> f64 {
-    dot(a, a).sqrt()
+    let unit = unit_of(r);
+    let mut src = OracleSource {
+        set,
+        unit,
+        pts_finite: true,
+    };
+    let scale = r / unit;
+    let rank_tol = tol.rank * scale;
+    let mut pts = Vec::with_capacity(64);
+    let simplex = match src.initial_simplex(&mut pts, rank_tol) {
+        Some(Start::Flat(u)) => return EpsilonResult::zero(Some(to_vector(&u)), 0),
+        Some(Start::Simplex(s)) => s,
+        None => return EpsilonResult::zero(None, 0),
+    };
+    let (sup_tol, fc_tol) = (tol.support * scale, tol.force_closure * scale);
+    let start = pts;
+    let mut r = EpsilonResult::zero(None, 0);
+    for vis in &VISIBILITY[..2] {
+        let hull = Hull::new(start.clone(), simplex, vis * sup_tol, scale);
+        let out = search(&mut src, hull, unit, sup_tol, fc_tol, false);
+        r = out.result;
+        if out.certified || !src.pts_finite {
+            break;
+        }
+    }
+    if src.pts_finite {
+        r
+    } else {
+        EpsilonResult::zero(None, r.vertices_used)
+    }
 }
 
 fn to_vector(a: &V6) -> Vector6<f64> {
     Vector6::from_column_slice(a)
 }
 
-/// A unit vector orthogonal to the orthonormal vectors `basis` (fewer than 6 of them): the
-/// coordinate axis with the largest residual, projected twice and normalised.
-fn complement(basis: &[V6]) -> V6 {
-    let mut best = (0, -1.0);
-    for j in 0..6 {
-        let r = 1.0 - basis.iter().map(|q| q[j] * q[j]).sum::<f64>();
-        if r > best.1 {
-            best = (j, r);
+/// A power of two near `x > 0` (dividing by it is exact and brings `x` to O(1)).
+fn unit_of(x: f64) -> f64 {
+    2.0_f64.powi((x.log2().floor() as i32).clamp(-1000, 1000))
+}
+
+/// Where the search gets its support points from.
+trait Source {
+    type Cand: Copy;
+    /// Support value and point in direction `u` (among the points that are not vertices yet,
+    /// where the source can tell); `None` if there is none left.
+    fn support(&mut self, u: &V6) -> Option<(f64, Self::Cand)>;
+    /// Makes a candidate a vertex: its index in `pts` (`None` if it already is one).
+    fn commit(&mut self, c: Self::Cand, pts: &mut Vec<V6>) -> Option<u32>;
+}
+
+/// An explicit point set: the points live in the hull's `pts` from the start; the non-vertices
+/// are kept in a structure-of-arrays layout (vectorisable support scan) and removed as they
+/// become vertices.
+struct PointSource {
+    xs: [Vec<f64>; 6],
+    ids: Vec<u32>,
+    pos: Vec<u32>,
+    active: usize,
+}
+
+impl PointSource {
+    fn new(pts: &[V6], vertices: &[u32]) -> Self {
+        let n = pts.len();
+        let mut s = PointSource {
+            xs: std::array::from_fn(|k| pts.iter().map(|p| p[k]).collect()),
+            ids: (0..n as u32).collect(),
+            pos: (0..n as u32).collect(),
+            active: n,
+        };
+        for &v in vertices {
+            s.remove(v);
         }
+        s
     }
-    let mut u = [0.0; 6];
-    u[best.0] = 1.0;
-    for _ in 0..2 {
-        for q in basis {
-            project_out(&mut u, q);
+
+    fn remove(&mut self, id: u32) {
+        let p = self.pos[id as usize] as usize;
+        let last = self.active - 1;
+        for x in self.xs.iter_mut() {
+            x.swap(p, last);
         }
+        self.ids.swap(p, last);
+        self.pos[self.ids[p] as usize] = p as u32;
+        self.pos[self.ids[last] as usize] = last as u32;
+        self.active = last;
     }
-    let l = norm(&u);
-    u.map(|x| x / l)
 }
 
-/// A facet of the inner polytope: sorted vertex indices and its plane `normal . x = offset`
-/// (outward unit normal).
-#[derive(Clone, Copy)]
-struct Facet {
-    verts: [u32; 6],
-    normal: V6,
-    offset: f64,
+impl Source for PointSource {
+    type Cand = u32;
+
+    fn support(&mut self, u: &V6) -> Option<(f64, u32)> {
+        let n = self.active;
+        let [x0, x1, x2, x3, x4, x5] = &self.xs;
+        let (x0, x1, x2, x3, x4, x5) = (&x0[..n], &x1[..n], &x2[..n], &x3[..n], &x4[..n], &x5[..n]);
+        let mut best = (usize::MAX, f64::NEG_INFINITY);
+        for j in 0..n {
+            let h = u[0] * x0[j]
+                + u[1] * x1[j]
+                + u[2] * x2[j]
+                + u[3] * x3[j]
+                + u[4] * x4[j]
+                + u[5] * x5[j];
+            if h > best.1 {
+                best = (j, h);
+            }
+        }
+        (best.0 != usize::MAX).then(|| (best.1, self.ids[best.0]))
+    }
+
+    fn commit(&mut self, id: u32, _pts: &mut Vec<V6>) -> Option<u32> {
+        self.remove(id);
+        Some(id)
+    }
 }
 
-/// Hyperplane through the six points `pts[verts]`, oriented so that `interior` is beneath it.
-///
-/// `hint` is a coordinate in which the normal is expected to be large (that of the facet being
-/// replaced); it selects the fast partial-pivoting solve, with complete pivoting and then
-/// Gram-Schmidt as fallbacks when a pivot is negligible.
-fn make_facet(pts: &[V6], verts: [u32; 6], interior: &V6, hint: Option<usize>) -> Facet {
-    let base = &pts[verts[0] as usize];
-    let mut rows = [[0.0; 6]; 5];
-    for (row, &v) in rows.iter_mut().zip(&verts[1..]) {
-        *row = sub(&pts[v as usize], base);
-    }
-    let mut n = hint
-        .and_then(|h| null_vector_hint(&rows, h))
-        .or_else(|| null_vector_lu(rows))
-        .unwrap_or_else(|| null_vector_gs(&rows));
-    let mut d = verts.iter().map(|&v| dot(&n, &pts[v as usize])).sum::<f64>() / 6.0;
-    if dot(&n, interior) > d {
-        n = n.map(|x| -x);
-        d = -d;
-    }
-    Facet { verts, normal: n, offset: d }
+/// A support function: support points are appended to the hull's points as they are found.
+struct OracleSource<'a, S: SupportMap + ?Sized> {
+    set: &'a S,
+    unit: f64,
+    pts_finite: bool,
 }
 
-/// Unit null vector of the 5x6 matrix `a` by Gaussian elimination with complete pivoting
-/// (backward stable: the hyperplane passes through the rows to rounding accuracy). `None` when a
-/// pivot is negligible, i.e. the rows are (numerically) dependent.
-fn null_vector_lu(mut a: [V6; 5]) -> Option<V6> {
-    let amax = a.iter().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
-    if amax.is_nan() || amax <= 0.0 {
-        return None;
+impl<S: SupportMap + ?Sized> OracleSource<'_, S> {
+    fn query(&mut self, u: &V6) -> V6 {
+        let x = self.set.support_point(&to_vector(u));
+        let p: V6 = std::array::from_fn(|k| x[k] / self.unit);
+        if !p.iter().all(|v| v.is_finite()) {
+            self.pts_finite = false;
+        }
+        p
     }
-    let mut cols = [0_usize, 1, 2, 3, 4, 5];
-    for k in 0..5 {
-        let (mut pr, mut pc, mut pv) = (k, k, 0.0);
-        for (r, row) in a.iter().enumerate().skip(k) {
-            for (c, x) in row.iter().enumerate().skip(k) {
-                if x.abs() > pv {
-                    (pr, pc, pv) = (r, c, x.abs());
+
+    /// Step 1 of the module documentation for a support function; the chosen points are
+    /// appended to `pts`. `None` on non-finite support points.
+    fn initial_simplex(&mut self, pts: &mut Vec<V6>, rank_tol: f64) -> Option<Start> {
+        let mut first = [0.0; 6];
+        first[0] = 1.0;
+        let base = self.query(&first);
+        pts.push(base);
+        let mut basis: Vec<V6> = Vec::with_capacity(6);
+        let mut chosen = [0_u32; 7];
+        for slot in chosen.iter_mut().skip(1) {
+            let u = complement(&basis);
+            let a = self.query(&u);
+            let b = self.query(&u.map(|x| -x));
+            if !self.pts_finite {
+                return None;
+            }
+            let (ha, hb) = (dot(&u, &sub(&a, &base)), dot(&u, &sub(&base, &b)));
+            let p = if ha >= hb { a } else { b };
+            if ha.max(hb) <= rank_tol {
+                let mut u = u;
+                if dot(&u, &base) > 0.0 {
+                    u = u.map(|x| -x);
+                }
+                return Some(Start::Flat(u));
+            }
+            let mut q = sub(&p, &base);
+            for _ in 0..2 {
+                for e in &basis {
+                    let c = dot(e, &q);
+                    for k in 0..6 {
+                        q[k] -= c * e[k];
+                    }
                 }
             }
+            let ql = norm(&q);
+            basis.push(q.map(|x| x / ql));
+            *slot = pts.len() as u32;
+            pts.push(p);
         }
-        if pv <= PIVOT_REL * amax {
+        Some(Start::Simplex(chosen))
+    }
+}
+
+impl<S: SupportMap + ?Sized> Source for OracleSource<'_, S> {
+    type Cand = V6;
+
+    fn support(&mut self, u: &V6) -> Option<(f64, V6)> {
+        let p = self.query(u);
+        if !self.pts_finite {
             return None;
         }
-        a.swap(k, pr);
-        if pc != k {
-            for row in a.iter_mut() {
-                row.swap(k, pc);
-            }
-            cols.swap(k, pc);
-        }
-        let pivot_row = a[k];
-        for row in a.iter_mut().skip(k + 1) {
-            let f = row[k] / pivot_row[k];
-            for c in k + 1..6 {
-                row[c] -= f * pivot_row[c];
-            }
-        }
+        Some((dot(u, &p), p))
     }
-    // Upper-trapezoidal system U x = 0 with the last (free) permuted coordinate set to 1.
-    let mut x = [0.0; 6];
-    x[5] = 1.0;
-    for k in (0..5).rev() {
-        let mut s = a[k][5];
-        for c in k + 1..5 {
-            s += a[k][c] * x[c];
-        }
-        x[k] = -s / a[k][k];
-    }
-    let mut n = [0.0; 6];
-    for k in 0..6 {
-        n[cols[k]] = x[k];
-    }
-    let l = norm(&n);
-    (l.is_finite() && l > 0.0).then(|| n.map(|v| v / l))
-}
 
-/// Unit null vector of the 5x6 matrix `a`, with the coordinate `free` (where the normal is
-/// expected to be large) set to 1 before normalising: the remaining 5x5 system is solved by
-/// Gaussian elimination with partial (row) pivoting. `None` on a negligible pivot.
-fn null_vector_hint(a: &[V6; 5], free: usize) -> Option<V6> {
-    let amax = a.iter().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
-    // m = [A without column `free` | -A[:, free]]
-    let mut m = [[0.0; 6]; 5];
-    for (mr, ar) in m.iter_mut().zip(a) {
-        let mut c = 0;
-        for (j, &x) in ar.iter().enumerate() {
-            if j != free {
-                mr[c] = x;
-                c += 1;
-            }
-        }
-        mr[5] = -ar[free];
-    }
-    for k in 0..5 {
-        let mut pr = k;
-        for r in k + 1..5 {
-            if m[r][k].abs() > m[pr][k].abs() {
-                pr = r;
-            }
-        }
-        if m[pr][k].abs() <= PIVOT_REL * amax {
+    fn commit(&mut self, p: V6, pts: &mut Vec<V6>) -> Option<u32> {
+        if pts.len() >= (1 << 25) - 1 || pts.contains(&p) {
             return None;
         }
-        m.swap(k, pr);
-        let pivot_row = m[k];
-        let inv = 1.0 / pivot_row[k];
-        for row in m.iter_mut().skip(k + 1) {
-            let f = row[k] * inv;
-            for c in k + 1..6 {
-                row[c] -= f * pivot_row[c];
-            }
-        }
+        pts.push(p);
+        Some((pts.len() - 1) as u32)
     }
-    let mut y = [0.0; 5];
-    for k in (0..5).rev() {
-        let mut s = m[k][5];
-        for c in k + 1..5 {
-            s -= m[k][c] * y[c];
-        }
-        y[k] = s / m[k][k];
-    }
-    let mut n = [0.0; 6];
-    let mut c = 0;
-    for (j, nj) in n.iter_mut().enumerate() {
-        if j == free {
-            *nj = 1.0;
-        } else {
-            *nj = y[c];
-            c += 1;
-        }
-    }
-    let l = norm(&n);
-    (l.is_finite() && l > 0.0).then(|| n.map(|v| v / l))
 }
 
-/// Unit vector orthogonal to the rows of `rows` by twice-iterated modified Gram-Schmidt and
-/// completion with the best coordinate axis. Works for dependent rows too (any of the normals
-/// is returned); used as the fallback of [`null_vector_lu`].
-fn null_vector_gs(rows: &[V6; 5]) -> V6 {
-    let mut basis: [V6; 5] = [[0.0; 6]; 5];
-    let mut k = 0;
-    for row in rows {
-        let mut u = *row;
-        let len0 = norm(&u);
-        for _ in 0..2 {
-            for q in &basis[..k] {
-                project_out(&mut u, q);
-            }
-        }
-        let len = norm(&u);
-        // A (numerically) dependent difference adds no direction; `complement` then picks one
-        // of the remaining normals, which still passes through all six points.
-        if len > PIVOT_REL * len0 && len > 0.0 {
-            basis[k] = u.map(|x| x / len);
-            k += 1;
-        }
-    }
-    complement(&basis[..k])
+/// The epsilon of an explicit wrench set.
+fn solve_points(wrenches: &[Wrench], tol: &Tolerances, stop_when_inside: bool) -> EpsilonResult {
+    solve_points_via(wrenches, tol, stop_when_inside, true)
 }
 
-enum Start {
-    /// Seven affinely independent wrench indices.
-    Simplex([u32; 7]),
-    /// The wrenches lie in a hyperplane; a normal of it with `n . w <= 0` for all wrenches.
-    Flat(V6),
-}
-
-/// Greedy pivoted choice of seven affinely independent points (see module docs, step 1).
-fn initial_simplex(pts: &[V6], rank_tol: f64) -> Start {
-    let n = pts.len() as f64;
-    let mut mean = [0.0; 6];
-    for p in pts {
-        for k in 0..6 {
-            mean[k] += p[k] / n;
-        }
-    }
-    let mut chosen = [0_u32; 7];
-    let first = argmax(pts.iter().map(|p| norm(&sub(p, &mean))));
-    chosen[0] = first as u32;
-    let base = pts[first];
-    let mut residual: Vec<V6> = pts.iter().map(|p| sub(p, &base)).collect();
-    let mut basis: Vec<V6> = Vec::with_capacity(6);
-    for slot in chosen.iter_mut().skip(1) {
-        let best = argmax(residual.iter().map(norm));
-        let len = norm(&residual[best]);
-        if len <= rank_tol {
-            let mut u = complement(&basis);
-            if dot(&u, &base) > 0.0 {
-                u = u.map(|x| -x);
-            }
-            return Start::Flat(u);
-        }
-        // Re-orthogonalise the pivot against the exact basis before adding it.
-        let mut q = sub(&pts[best], &base);
-        for _ in 0..2 {
-            for b in &basis {
-                project_out(&mut q, b);
-            }
-        }
-        let ql = norm(&q);
-        let q = q.map(|x| x / ql);
-        for r in residual.iter_mut() {
-            project_out(r, &q);
-        }
-        basis.push(q);
-        *slot = best as u32;
-    }
-    Start::Simplex(chosen)
-}
-
-fn argmax(it: impl Iterator<Item = f64>) -> usize {
-    let mut best = (0, f64::NEG_INFINITY);
-    for (i, v) in it.enumerate() {
-        if v > best.1 {
-            best = (i, v);
-        }
-    }
-    best.0
-}
-
-/// Bits per vertex index in a packed ridge key (5 sorted indices in one `u128`).
-const RIDGE_BITS: u32 = 25;
-const RIDGE_MASK: u128 = (1 << RIDGE_BITS) - 1;
-/// Low bits of a ridge key holding the pivot hint (a coordinate index 0..6).
-const HINT_BITS: u32 = 3;
-const HINT_MASK: u128 = (1 << HINT_BITS) - 1;
-
-fn solve(wrenches: &[Wrench], tol: &Tolerances, stop_when_inside: bool) -> EpsilonResult {
+/// [`solve_points`], with the local (adjacency) insertion or only the global one.
+fn solve_points_via(
+    wrenches: &[Wrench],
+    tol: &Tolerances,
+    stop_when_inside: bool,
+    local: bool,
+) -> EpsilonResult {
     assert!(
-        wrenches.len() < 1 << RIDGE_BITS,
-        "epsilon_l1 supports at most 2^{RIDGE_BITS} - 1 wrenches"
+        wrenches.len() < 1 << 25,
+        "epsilon_l1 supports at most 2^25 - 1 wrenches"
     );
-    let max_abs = wrenches.iter().flat_map(|w| w.iter()).fold(0.0_f64, |m, x| m.max(x.abs()));
-    if !max_abs.is_finite() || wrenches.iter().any(|w| w.iter().any(|x| x.is_nan())) {
+    let Some((pts, unit, scale)) = scaled_points(wrenches) else {
         return EpsilonResult::zero(None, 0);
-    }
-    if max_abs == 0.0 {
-        return EpsilonResult::zero(None, 0);
-    }
-    // Work on the wrenches scaled by a power of two (exact) so that all coordinates are O(1):
-    // no overflow or underflow in the geometry, whatever the units.
-    let unit = 2.0_f64.powi((max_abs.log2().floor() as i32).clamp(-1000, 1000));
-    let pts: Vec<V6> =
-        wrenches.iter().map(|w| [w[0], w[1], w[2], w[3], w[4], w[5]].map(|x| x / unit)).collect();
-    let scale = pts.iter().map(norm).fold(0.0_f64, f64::max);
+    };
     // (Fewer than 7 wrenches always end in the `Flat` branch below.)
-    let rank_tol = tol.rank * scale;
-    let sup_tol = tol.support * scale;
-    let fc_tol = tol.force_closure * scale;
-
-    let simplex = match initial_simplex(&pts, rank_tol) {
+    let simplex = match initial_simplex(&pts, tol.rank * scale) {
         Start::Flat(u) => return EpsilonResult::zero(Some(to_vector(&u)), 0),
         Start::Simplex(s) => s,
     };
-    let mut poly = InnerPolytope::new(&pts, simplex, sup_tol);
+    let (sup_tol, fc_tol) = (tol.support * scale, tol.force_closure * scale);
+    let mut pts = pts;
+    let mut last = EpsilonResult::zero(None, 0);
+    for (attempt, vis) in VISIBILITY.iter().enumerate() {
+        if attempt == 2 {
+            joggle(&mut pts, JOGGLE * scale);
+        }
+        let mut src = PointSource::new(&pts, &simplex);
+        let mut hull = Hull::new(pts, simplex, vis * sup_tol, scale);
+        hull.local = local;
+        let out = search(&mut src, hull, unit, sup_tol, fc_tol, stop_when_inside);
+        if out.certified {
+            return out.result;
+        }
+        (pts, last) = (out.pts, out.result);
+    }
+    last
+}
+
+/// The wrenches divided by a power of two (exact) so that all coordinates are O(1), the power
+/// of two and the scale `max |p|` of the result; `None` for non-finite or all-zero input.
+pub(crate) fn scaled_points(wrenches: &[Wrench]) -> Option<(Vec<V6>, f64, f64)> {
+    let max_abs = wrenches
+        .iter()
+        .flat_map(|w| w.iter())
+        .fold(0.0_f64, |m, x| m.max(x.abs()));
+    if !max_abs.is_finite()
+        || max_abs == 0.0
+        || wrenches.iter().any(|w| w.iter().any(|x| x.is_nan()))
+    {
+        return None;
+    }
+    let unit = unit_of(max_abs);
+    let pts: Vec<V6> = wrenches
+        .iter()
+        .map(|w| [w[0], w[1], w[2], w[3], w[4], w[5]].map(|x| x / unit))
+        .collect();
+    let scale = pts.iter().map(norm).fold(0.0_f64, f64::max);
+    Some((pts, unit, scale))
+}
+
+/// A total order on `f64` as `u64` (for the heap).
+#[inline]
+fn order_key(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | 1 << 63
+    }
+}
+
+/// What [`search`] found, whether the final plane was checked against every point (including
+/// the vertices of the inner polytope), and the points back for another attempt.
+struct Outcome {
+    result: EpsilonResult,
+    certified: bool,
+    pts: Vec<V6>,
+}
+
+/// Step 3 of the module documentation, from the initial simplex in `hull`.
+fn search<S: Source>(
+    src: &mut S,
+    mut hull: Hull,
+    unit: f64,
+    sup_tol: f64,
+    fc_tol: f64,
+    stop_when_inside: bool,
+) -> Outcome {
+    // Min-heap of (offset, facet, generation); stale entries are skipped when popped.
+    let mut heap: BinaryHeap<Reverse<(u64, u32, u32)>> = BinaryHeap::with_capacity(1024);
+    let push = |heap: &mut BinaryHeap<_>, hull: &Hull| {
+        for &f in &hull.created {
+            let fi = f as usize;
+            heap.push(Reverse((
+                order_key(hull.facets[fi].offset),
+                f,
+                hull.facets[fi].generation,
+            )));
+        }
+    };
+    let fail = |hull: Hull, vertices_used| Outcome {
+        result: EpsilonResult::zero(None, vertices_used),
+        certified: false,
+        pts: hull.pts,
+    };
+    push(&mut heap, &hull);
     let mut vertices_used = 7;
-    let mut fi = poly.nearest();
     loop {
-        let f = poly.facets[fi];
+        let fi = loop {
+            match heap.pop() {
+                Some(Reverse((_, f, g))) => {
+                    if hull.is_current(f, g) {
+                        break f;
+                    }
+                }
+                // Cannot happen for a closed surface; fail safe.
+                None => return fail(hull, vertices_used),
+            }
+        };
+        let f = hull.facets[fi as usize];
         if stop_when_inside && f.offset > fc_tol {
-            return EpsilonResult {
+            let result = EpsilonResult {
                 epsilon: f.offset * unit,
                 weakest_direction: None,
                 separating_direction: None,
                 vertices_used,
             };
+            return Outcome {
+                result,
+                certified: true,
+                pts: hull.pts,
+            };
         }
-        // Support wrench among the non-vertices.
-        let mut best = (usize::MAX, f64::NEG_INFINITY);
-        for (i, p) in pts.iter().enumerate() {
-            if !poly.is_vertex[i] {
-                let h = dot(&f.normal, p);
-                if h > best.1 {
-                    best = (i, h);
-                }
-            }
-        }
-        if best.0 == usize::MAX || best.1 - f.offset <= sup_tol {
+        let best = src.support(&f.normal);
+        let beyond = matches!(best, Some((h, _)) if h - f.offset > sup_tol);
+        let next = match best {
+            Some((_, c)) if beyond => src.commit(c, &mut hull.pts),
+            _ => None,
+        };
+        let Some(wi) = next else {
+            // The certificate: the plane supports every point, the inner polytope's vertices
+            // included (they are beneath it unless rounding has bent the surface; a support
+            // point that is already a vertex means the same).
+            let certified = !beyond
+                && hull
+                    .pts
+                    .iter()
+                    .all(|p| dot(&f.normal, p) - f.offset <= sup_tol);
             let dir = Some(to_vector(&f.normal));
-            return if f.offset > fc_tol {
+            let result = if f.offset > fc_tol {
                 EpsilonResult {
                     epsilon: f.offset * unit,
                     weakest_direction: dir,
@@ -524,150 +607,38 @@ fn solve(wrenches: &[Wrench], tol: &Tolerances, stop_when_inside: bool) -> Epsil
             } else {
                 EpsilonResult::zero(dir, vertices_used)
             };
-        }
+            return Outcome {
+                result,
+                certified,
+                pts: hull.pts,
+            };
+        };
         vertices_used += 1;
-        match poly.insert(best.0, fi) {
-            Some(next) => fi = next,
+        if !hull.insert(wi, fi) {
             // Cannot happen for a bounded polytope around its interior point; fail safe.
-            None => return EpsilonResult::zero(None, vertices_used),
+            return fail(hull, vertices_used);
         }
+        push(&mut heap, &hull);
     }
 }
 
-/// The inner polytope `P`: a closed simplicial surface of facets around `interior`.
-struct InnerPolytope<'a> {
-    pts: &'a [V6],
-    facets: Vec<Facet>,
-    is_vertex: Vec<bool>,
-    /// Centroid of the initial simplex, used to orient every facet.
-    interior: V6,
-    /// Visibility threshold (absolute).
-    sup_tol: f64,
-    /// Scratch buffer of ridge keys.
-    ridges: Vec<u128>,
-}
+/// Visibility tolerances of the successive attempts, relative to the support tolerance (see
+/// the module documentation, "Robustness").
+pub(crate) const VISIBILITY: [f64; 3] = [1.0, 1e-3, 1e-3];
 
-impl<'a> InnerPolytope<'a> {
-    /// The simplex on seven affinely independent points.
-    fn new(pts: &'a [V6], simplex: [u32; 7], sup_tol: f64) -> Self {
-        let mut interior = [0.0; 6];
-        for &i in &simplex {
-            for k in 0..6 {
-                interior[k] += pts[i as usize][k] / 7.0;
-            }
-        }
-        let mut sorted = simplex;
-        sorted.sort_unstable();
-        let facets = (0..7)
-            .map(|skip| {
-                let mut v = [0_u32; 6];
-                let mut k = 0;
-                for (j, &idx) in sorted.iter().enumerate() {
-                    if j != skip {
-                        v[k] = idx;
-                        k += 1;
-                    }
-                }
-                make_facet(pts, v, &interior, None)
-            })
-            .collect();
-        let mut is_vertex = vec![false; pts.len()];
-        for &i in &simplex {
-            is_vertex[i as usize] = true;
-        }
-        Self { pts, facets, is_vertex, interior, sup_tol, ridges: Vec::new() }
-    }
+/// Relative size (against the scale) of the deterministic perturbation of the last attempt.
+pub(crate) const JOGGLE: f64 = 1e-12;
 
-    /// Index of the facet with the smallest offset (the first one on ties).
-    fn nearest(&self) -> usize {
-        let mut fi = 0;
-        for (j, f) in self.facets.iter().enumerate() {
-            if f.offset < self.facets[fi].offset {
-                fi = j;
-            }
+/// Moves every coordinate by a deterministic pseudo-random amount of at most `size`.
+pub(crate) fn joggle(pts: &mut [V6], size: f64) {
+    let mut s = 0x9E37_79B9_7F4A_7C15_u64;
+    for p in pts.iter_mut() {
+        for x in p.iter_mut() {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            *x += size * ((s >> 11) as f64 / (1u64 << 52) as f64 - 1.0);
         }
-        fi
-    }
-
-    /// Beneath-beyond step: add point `wi`, which lies beyond facet `seed`. Removes every
-    /// facet that sees it (and `seed`), cones the horizon to it, and returns the index of the
-    /// nearest facet afterwards (`None` if the polytope vanished, which cannot happen for a
-    /// point outside a bounded polytope).
-    fn insert(&mut self, wi: usize, seed: usize) -> Option<usize> {
-        let w = self.pts[wi];
-        let sup_tol = self.sup_tol;
-        self.is_vertex[wi] = true;
-        self.ridges.clear();
-        let ridges = &mut self.ridges;
-        // One pass over the facets removes the visible ones (collecting their ridges) and finds
-        // the nearest remaining facet.
-        let mut j = 0;
-        let mut kept = 0;
-        let mut nearest = (usize::MAX, f64::INFINITY);
-        self.facets.retain(|g| {
-            let vis = j == seed || dot(&g.normal, &w) - g.offset > sup_tol;
-            j += 1;
-            if vis {
-                // Ridge keys: the 5 sorted vertex indices, then 3 bits naming the coordinate in
-                // which the removed facet's normal is largest (a pivot hint for the new facet).
-                let hint = argmax(g.normal.iter().map(|x| x.abs())) as u128;
-                for skip in 0..6 {
-                    let mut key = 0_u128;
-                    for (m, &idx) in g.verts.iter().enumerate() {
-                        if m != skip {
-                            key = key << RIDGE_BITS | idx as u128;
-                        }
-                    }
-                    ridges.push(key << HINT_BITS | hint);
-                }
-            } else {
-                if g.offset < nearest.1 {
-                    nearest = (kept, g.offset);
-                }
-                kept += 1;
-            }
-            !vis
-        });
-        // Horizon = ridges occurring an odd number of times (once, in exact arithmetic).
-        self.ridges.sort_unstable();
-        let mut j = 0;
-        while j < self.ridges.len() {
-            let ridge = self.ridges[j] >> HINT_BITS;
-            let mut e = j + 1;
-            while e < self.ridges.len() && self.ridges[e] >> HINT_BITS == ridge {
-                e += 1;
-            }
-            if (e - j) % 2 == 1 {
-                // The new facet is the ridge plus `w` (indices kept sorted).
-                let hint = (self.ridges[j] & HINT_MASK) as usize;
-                let r: [u32; 5] = std::array::from_fn(|k| {
-                    (ridge >> (RIDGE_BITS * (4 - k as u32)) & RIDGE_MASK) as u32
-                });
-                let mut v = [0_u32; 6];
-                let mut k = 0;
-                let mut placed = false;
-                for &idx in &r {
-                    if !placed && (wi as u32) < idx {
-                        v[k] = wi as u32;
-                        k += 1;
-                        placed = true;
-                    }
-                    v[k] = idx;
-                    k += 1;
-                }
-                if !placed {
-                    v[5] = wi as u32;
-                }
-                let g = make_facet(self.pts, v, &self.interior, Some(hint));
-                if g.offset < nearest.1 {
-                    nearest = (self.facets.len(), g.offset);
-                }
-                self.facets.push(g);
-            }
-            j = e;
-        }
-        debug_assert!(self.facets.len() > kept, "empty horizon");
-        (nearest.0 != usize::MAX).then_some(nearest.0)
     }
 }
 
@@ -715,11 +686,92 @@ mod tests {
     fn too_few_or_flat_inputs() {
         assert_eq!(epsilon_l1(&[]).epsilon, 0.0);
         assert_eq!(epsilon_l1(&[]).separating_direction, None);
-        let ws: Vec<Wrench> = (0..5).map(|i| w([i as f64, 1.0, -1.0, 0.0, 2.0, 0.5])).collect();
+        let ws: Vec<Wrench> = (0..5)
+            .map(|i| w([i as f64, 1.0, -1.0, 0.0, 2.0, 0.5]))
+            .collect();
         let r = epsilon_l1(&ws);
         assert_eq!(r.epsilon, 0.0);
         let n = r.separating_direction.unwrap();
         assert!(ws.iter().all(|x| n.dot(x) <= 1e-12));
         assert_eq!(epsilon_l1(&[w([f64::NAN; 6]); 8]).epsilon, 0.0);
+    }
+
+    /// The explicit set as a support function: same answer as the point search.
+    struct Points(Vec<Wrench>);
+
+    impl SupportMap for Points {
+        fn support_point(&self, u: &Wrench) -> Wrench {
+            let i = super::super::hull::argmax(self.0.iter().map(|w| u.dot(w)));
+            self.0[i]
+        }
+        fn radius(&self) -> f64 {
+            self.0.iter().map(|w| w.norm()).fold(0.0, f64::max)
+        }
+    }
+
+    #[test]
+    fn global_insertion_alone_gives_the_same_epsilon() {
+        // The fallback path (remove every visible facet, cone the odd ridges) on its own.
+        let mut s = 7_u64;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for case in 0..150 {
+            let n = 10 + case % 50;
+            let shift = rnd() * 0.4;
+            let lattice = case % 3 == 0;
+            let ws: Vec<Wrench> = (0..n)
+                .map(|_| {
+                    Wrench::from_fn(|_, _| {
+                        if lattice {
+                            (3.0 * rnd()).round()
+                        } else {
+                            rnd() + shift
+                        }
+                    })
+                })
+                .collect();
+            let a = epsilon_l1(&ws);
+            let b = solve_points_via(&ws, &Tolerances::DEFAULT, false, false);
+            assert!(
+                (a.epsilon - b.epsilon).abs() <= 1e-12,
+                "case {case}: {a:?} vs {b:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn support_function_search_matches_point_search() {
+        let mut s = 1_u64;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for case in 0..200 {
+            let n = 10 + case % 40;
+            let shift = rnd() * 0.4;
+            let ws: Vec<Wrench> = (0..n)
+                .map(|_| Wrench::from_fn(|_, _| rnd() + shift))
+                .collect();
+            let a = epsilon_l1(&ws);
+            let b = epsilon_support(&Points(ws.clone()), &Tolerances::DEFAULT);
+            assert!(
+                (a.epsilon - b.epsilon).abs() <= 1e-12,
+                "case {case}: {a:?} vs {b:?}"
+            );
+            assert_eq!(a.is_force_closure(), b.is_force_closure());
+        }
+        let flat: Vec<Wrench> = (0..20)
+            .map(|i| w([i as f64, 1.0, 2.0, 0.0, -1.0, 3.0]))
+            .collect();
+        let r = epsilon_support(&Points(flat.clone()), &Tolerances::DEFAULT);
+        assert_eq!(r.epsilon, 0.0);
+        let u = r.separating_direction.unwrap();
+        assert!(flat.iter().all(|x| u.dot(x) <= 1e-9));
     }
 }

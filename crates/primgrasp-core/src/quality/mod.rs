@@ -1,41 +1,79 @@
 //! Grasp quality: the Ferrari-Canny epsilon of the L1 grasp wrench space (Miller et al.,
-//! ICRA 2003, section 5.1).
+//! ICRA 2003, section 5.1), and GraspIt's other measures.
 //!
 //! A grasp is a set of point contacts with friction ([`ContactPoint`]). Each friction cone is
 //! linearised by a pyramid of unit-height edge forces, and each edge force becomes a 6D wrench
 //! about the object's centre of gravity, with torques divided by the object's maximum radius
-//! ([`wrench`]). The convex hull of these wrenches is the L1 grasp wrench space: the wrenches
-//! the grasp can apply when the contact normal forces sum to one. The quality is the radius of
-//! the largest origin-centred ball inside it, i.e. the distance from the origin to its nearest
+//! ([`wrench`]; optionally soft-finger contacts, which add torsional friction about the
+//! normal). The convex hull of these wrenches is the L1 grasp wrench space: the wrenches the
+//! grasp can apply when the contact normal forces sum to one. Its quality is the radius of the
+//! largest origin-centred ball inside it, i.e. the distance from the origin to its nearest
 //! facet, and 0 when the origin is not strictly inside (no force closure) ([`epsilon`]).
 //!
 //! The epsilon is computed exactly by an expanding inner polytope that only ever adds support
-//! wrenches towards the nearest facet, instead of a full 6D hull (see [`epsilon`] for the
-//! argument). [`QualityMeasure`] is the interface the planner uses, so other measures can be
-//! added behind it.
+//! points towards the nearest facet, instead of a full 6D hull (see [`epsilon`] for the
+//! algorithm and the argument). The search only needs a support function, so the same exact
+//! search gives the epsilon of the L-infinity grasp wrench space, the Minkowski sum of the
+//! contacts' cones ([`linf`]), without forming that sum. The hull volume ([`volume`]) needs the
+//! full hull and builds it. [`QualityMeasure`] selects a measure for the planner.
 
 pub mod epsilon;
+mod hull;
+pub mod linf;
+pub mod volume;
 pub mod wrench;
 
-pub use epsilon::{epsilon_l1, epsilon_l1_with, is_force_closure, EpsilonResult, Tolerances};
+pub use epsilon::{
+    epsilon_l1, epsilon_l1_with, epsilon_support, is_force_closure, EpsilonResult, SupportMap,
+    Tolerances,
+};
+pub use linf::{epsilon_linf, MinkowskiSum};
+pub use volume::{hull_volume, hull_volume_with};
 pub use wrench::{
     contact_wrenches, contact_wrenches_with_tangent, grasp_wrenches, tangent_basis, ContactPoint,
     Wrench, WrenchParams,
 };
 
 /// A scalar grasp quality measure; larger is better, 0 means no force closure.
+///
+/// All measures use the wrenches of [`grasp_wrenches`] with the given [`WrenchParams`]
+/// (pyramid edges, torque scale, soft-finger option).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum QualityMeasure {
-    /// Ferrari-Canny epsilon of the L1 grasp wrench space ([`epsilon_l1`]).
+    /// Ferrari-Canny epsilon of the L1 grasp wrench space ([`epsilon_l1`]): contact normal
+    /// forces summing to one. The paper's measure and the default.
     #[default]
     EpsilonL1,
+    /// Ferrari-Canny epsilon of the L-infinity grasp wrench space ([`epsilon_linf`]): every
+    /// contact's normal force up to one, independently. Never below
+    /// [`EpsilonL1`](Self::EpsilonL1), zero for the same grasps.
+    EpsilonLinf,
+    /// The 6D volume of the L1 grasp wrench space ([`hull_volume`]) for force-closure grasps,
+    /// 0 otherwise (so that 0 keeps meaning "no force closure").
+    Volume,
 }
 
 impl QualityMeasure {
+    /// Every measure, in declaration order.
+    pub const ALL: [QualityMeasure; 3] = [
+        QualityMeasure::EpsilonL1,
+        QualityMeasure::EpsilonLinf,
+        QualityMeasure::Volume,
+    ];
+
     /// The quality of the grasp formed by `contacts` on an object described by `params`.
     pub fn evaluate(&self, contacts: &[ContactPoint], params: &WrenchParams) -> f64 {
         match self {
             QualityMeasure::EpsilonL1 => epsilon_l1(&grasp_wrenches(contacts, params)).epsilon,
+            QualityMeasure::EpsilonLinf => epsilon_linf(contacts, params).epsilon,
+            QualityMeasure::Volume => {
+                let w = grasp_wrenches(contacts, params);
+                if is_force_closure(&w) {
+                    hull_volume(&w)
+                } else {
+                    0.0
+                }
+            }
         }
     }
 
@@ -43,6 +81,17 @@ impl QualityMeasure {
     pub fn name(&self) -> &'static str {
         match self {
             QualityMeasure::EpsilonL1 => "epsilon-L1",
+            QualityMeasure::EpsilonLinf => "epsilon-Linf",
+            QualityMeasure::Volume => "volume",
         }
+    }
+
+    /// The measure called `name`: its [`name`](Self::name), or the same with `_` for `-` and
+    /// in any case (`"epsilon_l1"`, `"EPSILON-LINF"`, `"volume"`).
+    pub fn from_name(name: &str) -> Option<Self> {
+        let key = name.to_ascii_lowercase().replace('_', "-");
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name().to_ascii_lowercase() == key)
     }
 }

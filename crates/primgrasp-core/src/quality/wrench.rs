@@ -29,6 +29,34 @@
 //! A frictionless contact (`mu = 0`) produces the single wrench `(n, (p - c) x n / r_max)`
 //! rather than `m` copies of it.
 //!
+//! # Soft-finger contacts (optional)
+//!
+//! A soft finger (a fingertip pad with a contact patch) can also resist torsion about the
+//! contact normal. The usual linearised soft-finger model bounds the torsional moment
+//! independently of the tangential force, both proportionally to the normal force:
+//!
+//! ```text
+//!     |f_t| <= mu f_n,      |tau_n| <= gamma f_n,
+//! ```
+//!
+//! with `gamma` the **torsional friction coefficient**, a length in the units of the contact
+//! points (metres): the largest torque about the normal per newton of normal force (for a
+//! uniformly loaded circular patch of radius `a` and friction `mu`, `gamma = 2 mu a / 3`). With
+//! unit normal force the contact's wrench set is the product of the friction pyramid and the
+//! torsion interval, whose vertices are the `2m` wrenches
+//!
+//! ```text
+//!     w_k(+/-) = ( f_k ,  ((p - c) x f_k  +/-  gamma n) / r_max ),
+//! ```
+//!
+//! the pyramid edges combined with a pure torque of `+/- gamma` about the normal, scaled by
+//! `1 / r_max` like the other torques. It is enabled per object by
+//! [`WrenchParams::soft_finger`] (`Some(gamma)`, off by default: point contacts with friction,
+//! as in the paper and GraspIt). Torsional friction is friction: frictionless contacts stay
+//! single normal wrenches, and `gamma <= 0` means point contacts. Since each point-contact edge
+//! is the midpoint of its two soft-finger wrenches, the soft-finger wrench space contains the
+//! point-contact one: no measure can decrease.
+//!
 //! # Tangent basis
 //!
 //! `t1` is chosen deterministically from `n` alone ([`tangent_basis`]). No rule of this kind can
@@ -56,7 +84,11 @@ pub struct ContactPoint {
 impl ContactPoint {
     /// A contact at `point` with inward normal `normal` and friction coefficient `friction`.
     pub fn new(point: Point3<f64>, normal: Vector3<f64>, friction: f64) -> Self {
-        Self { point, normal, friction }
+        Self {
+            point,
+            normal,
+            friction,
+        }
     }
 }
 
@@ -70,22 +102,35 @@ pub struct WrenchParams {
     /// Number of edges of the friction pyramid (default [`WrenchParams::DEFAULT_EDGES`]);
     /// values below 3 are raised to 3 for frictional contacts.
     pub edges: usize,
+    /// Soft-finger contacts with this torsional friction coefficient `gamma` (a length, same
+    /// units as the points: the largest torque about the normal per unit normal force), or
+    /// `None` (the default) for point contacts with friction. See the module documentation.
+    pub soft_finger: Option<f64>,
 }
 
 impl WrenchParams {
     /// Default number of friction pyramid edges (45 degree steps, as in GraspIt).
     pub const DEFAULT_EDGES: usize = 8;
 
-    /// Parameters with the given centre of gravity and torque scale, and 8 pyramid edges.
+    /// Parameters with the given centre of gravity and torque scale, 8 pyramid edges and point
+    /// contacts (no soft finger).
     pub fn new(center: Point3<f64>, max_radius: f64) -> Self {
-        Self { center, max_radius, edges: Self::DEFAULT_EDGES }
+        Self {
+            center,
+            max_radius,
+            edges: Self::DEFAULT_EDGES,
+            soft_finger: None,
+        }
     }
 
     /// Parameters for an object with centre of gravity `center` and the given vertices:
     /// `max_radius` is the largest vertex distance from `center` (1 if there are no vertices
     /// or they all coincide with the centre).
     pub fn from_vertices(center: Point3<f64>, vertices: &[Point3<f64>]) -> Self {
-        let r = vertices.iter().map(|v| (v - center).norm()).fold(0.0_f64, f64::max);
+        let r = vertices
+            .iter()
+            .map(|v| (v - center).norm())
+            .fold(0.0_f64, f64::max);
         let r = if r.is_finite() && r > 0.0 { r } else { 1.0 };
         Self::new(center, r)
     }
@@ -95,10 +140,26 @@ impl WrenchParams {
         self.edges = edges;
         self
     }
+
+    /// The same parameters with soft-finger contacts of torsional friction coefficient `gamma`
+    /// (`None`: point contacts).
+    pub fn with_soft_finger(mut self, gamma: Option<f64>) -> Self {
+        self.soft_finger = gamma;
+        self
+    }
+
+    /// The torsional friction coefficient in effect: `gamma` if soft fingers are on with a
+    /// finite `gamma > 0`, else 0.
+    pub fn torsion(&self) -> f64 {
+        match self.soft_finger {
+            Some(g) if g.is_finite() && g > 0.0 => g,
+            _ => 0.0,
+        }
+    }
 }
 
 impl Default for WrenchParams {
-    /// Centre at the origin, `max_radius = 1`, 8 edges.
+    /// Centre at the origin, `max_radius = 1`, 8 edges, point contacts.
     fn default() -> Self {
         Self::new(Point3::origin(), 1.0)
     }
@@ -128,10 +189,14 @@ pub fn tangent_basis(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
 ///
 /// For `mu > 0` this appends `m = max(p.edges, 3)` wrenches
 /// `w_k = (f_k, (x - c) x f_k / r_max)` with `f_k = n + mu (cos(2 pi k/m) t1 + sin(2 pi k/m) t2)`
-/// (see the module documentation); for `mu = 0` the single wrench of the normal force.
+/// (see the module documentation), or with a soft finger ([`WrenchParams::soft_finger`]) the
+/// `2m` wrenches `w_k` with `+gamma n / r_max` and then `-gamma n / r_max` added to the torque,
+/// for each `k` in turn; for `mu = 0` the single wrench of the normal force.
 /// The normal is normalised first; a zero or non-finite normal contributes nothing.
 pub fn contact_wrenches(c: &ContactPoint, p: &WrenchParams, out: &mut Vec<Wrench>) {
-    let Some(n) = unit_normal(&c.normal) else { return };
+    let Some(n) = unit_normal(&c.normal) else {
+        return;
+    };
     let (t1, _) = tangent_basis(&n);
     push_pyramid(c, &n, &t1, p, out);
 }
@@ -148,7 +213,9 @@ pub fn contact_wrenches_with_tangent(
     p: &WrenchParams,
     out: &mut Vec<Wrench>,
 ) {
-    let Some(n) = unit_normal(&c.normal) else { return };
+    let Some(n) = unit_normal(&c.normal) else {
+        return;
+    };
     let t = t1 - n * n.dot(t1);
     let t1 = match t.try_normalize(1e-9 * t1.norm().max(f64::MIN_POSITIVE)) {
         Some(t) if t.iter().all(|x| x.is_finite()) => t,
@@ -158,9 +225,11 @@ pub fn contact_wrenches_with_tangent(
 }
 
 /// All pyramid-edge wrenches of a grasp: the concatenation of [`contact_wrenches`] over the
-/// contacts, in order (`m` wrenches per frictional contact, one per frictionless contact).
+/// contacts, in order (`m` wrenches per frictional contact, `2m` with soft fingers, one per
+/// frictionless contact).
 pub fn grasp_wrenches(contacts: &[ContactPoint], p: &WrenchParams) -> Vec<Wrench> {
-    let mut out = Vec::with_capacity(contacts.len() * p.edges.max(3));
+    let per = if p.torsion() > 0.0 { 2 } else { 1 } * p.edges.max(3);
+    let mut out = Vec::with_capacity(contacts.len() * per);
     for c in contacts {
         contact_wrenches(c, p, &mut out);
     }
@@ -192,10 +261,17 @@ fn push_pyramid(
         return;
     }
     let m = p.edges.max(3);
+    let twist = n * (p.torsion() / p.max_radius);
     for k in 0..m {
         let t = std::f64::consts::TAU * k as f64 / m as f64;
         let (s, co) = t.sin_cos();
-        out.push(wrench(n + (t1 * co + t2 * s) * mu));
+        let w = wrench(n + (t1 * co + t2 * s) * mu);
+        if p.torsion() > 0.0 {
+            out.push(w + Wrench::new(0.0, 0.0, 0.0, twist.x, twist.y, twist.z));
+            out.push(w - Wrench::new(0.0, 0.0, 0.0, twist.x, twist.y, twist.z));
+        } else {
+            out.push(w);
+        }
     }
 }
 
@@ -251,6 +327,30 @@ mod tests {
         let w = grasp_wrenches(&[c, c], &WrenchParams::default());
         assert_eq!(w.len(), 2);
         assert_eq!(w[0], Wrench::new(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn soft_finger_adds_a_torsion_pair_per_edge() {
+        let n = Vector3::new(0.0, 0.6, 0.8);
+        let c = ContactPoint::new(Point3::new(0.2, 0.1, -0.3), n, 0.5);
+        let p = WrenchParams::new(Point3::new(0.0, 0.0, 0.1), 2.0);
+        let point = grasp_wrenches(&[c], &p);
+        let soft = grasp_wrenches(&[c], &p.with_soft_finger(Some(0.01)));
+        assert_eq!(point.len(), 8);
+        assert_eq!(soft.len(), 16);
+        for (k, w) in point.iter().enumerate() {
+            let (a, b) = (soft[2 * k], soft[2 * k + 1]);
+            assert!(((a + b) / 2.0 - w).norm() < 1e-15);
+            let tau = Vector3::new(a[3] - w[3], a[4] - w[4], a[5] - w[5]);
+            assert!((tau - n * (0.01 / 2.0)).norm() < 1e-15);
+        }
+        // Off, zero or frictionless: point-contact wrenches.
+        assert_eq!(grasp_wrenches(&[c], &p.with_soft_finger(Some(0.0))), point);
+        let c0 = ContactPoint::new(c.point, n, 0.0);
+        assert_eq!(
+            grasp_wrenches(&[c0], &p.with_soft_finger(Some(0.01))).len(),
+            1
+        );
     }
 
     #[test]

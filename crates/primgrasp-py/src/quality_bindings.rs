@@ -1,0 +1,260 @@
+//! Bindings of the quality measures for `primgrasp.quality`: wrench sets from contacts (with the
+//! soft-finger option), the exact L1 and L-infinity epsilons, force closure and the hull volume.
+//!
+//! Arrays are validated here (shapes, finiteness) so that errors name the argument; the GIL is
+//! released while a measure is computed. Registered into `primgrasp._core` by [`register`] with
+//! `quality_`-prefixed names; `python/primgrasp/quality.py` is the documented front.
+
+use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use primgrasp_core::nalgebra::{Point3, Vector3};
+use primgrasp_core::quality::{
+    epsilon_l1, epsilon_support, grasp_wrenches, hull_volume, is_force_closure, ContactPoint,
+    EpsilonResult, MinkowskiSum, QualityMeasure, Tolerances, Wrench, WrenchParams,
+};
+
+/// (epsilon, weakest direction or None, separating direction or None, inner-polytope vertices).
+type EpsilonTuple = (f64, Option<Vec<f64>>, Option<Vec<f64>>, usize);
+
+fn value_error(msg: impl Into<String>) -> PyErr {
+    PyValueError::new_err(msg.into())
+}
+
+fn epsilon_tuple(r: &EpsilonResult) -> EpsilonTuple {
+    let v = |d: &Option<Wrench>| d.map(|d| d.iter().copied().collect());
+    (
+        r.epsilon,
+        v(&r.weakest_direction),
+        v(&r.separating_direction),
+        r.vertices_used,
+    )
+}
+
+fn wrenches_from(a: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<Wrench>> {
+    let a = a.as_array();
+    if a.ncols() != 6 {
+        return Err(value_error(format!(
+            "{what}: expected shape (n, 6), got {:?}",
+            a.shape()
+        )));
+    }
+    if a.len() >= 6 << 25 {
+        return Err(value_error(format!(
+            "{what}: at most 2^25 - 1 wrenches, got {}",
+            a.nrows()
+        )));
+    }
+    let w: Vec<Wrench> = a
+        .rows()
+        .into_iter()
+        .map(|r| Wrench::from_iterator(r.iter().copied()))
+        .collect();
+    if w.iter().any(|w| !w.iter().all(|x| x.is_finite())) {
+        return Err(value_error(format!("{what}: every entry must be finite")));
+    }
+    Ok(w)
+}
+
+fn rows3(a: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<Vector3<f64>>> {
+    let a = a.as_array();
+    if a.ncols() != 3 {
+        return Err(value_error(format!(
+            "{what}: expected shape (n, 3), got {:?}",
+            a.shape()
+        )));
+    }
+    let v: Vec<Vector3<f64>> = a
+        .rows()
+        .into_iter()
+        .map(|r| Vector3::new(r[0], r[1], r[2]))
+        .collect();
+    if let Some(i) = v.iter().position(|x| !x.iter().all(|c| c.is_finite())) {
+        return Err(value_error(format!(
+            "{what}[{i}]: every entry must be finite"
+        )));
+    }
+    Ok(v)
+}
+
+fn contacts_from(
+    points: &PyReadonlyArray2<'_, f64>,
+    normals: &PyReadonlyArray2<'_, f64>,
+    friction: &PyReadonlyArray1<'_, f64>,
+) -> PyResult<Vec<ContactPoint>> {
+    let p = rows3(points, "points")?;
+    let n = rows3(normals, "normals")?;
+    let mu = friction.as_array();
+    if n.len() != p.len() || mu.len() != p.len() {
+        return Err(value_error(format!(
+            "points, normals and friction need the same length, got {}, {}, {}",
+            p.len(),
+            n.len(),
+            mu.len()
+        )));
+    }
+    let mut out = Vec::with_capacity(p.len());
+    for i in 0..p.len() {
+        let len = n[i].norm();
+        if len == 0.0 {
+            return Err(value_error(format!("normals[{i}]: must be non-zero")));
+        }
+        if !(mu[i].is_finite() && mu[i] >= 0.0) {
+            return Err(value_error(format!(
+                "friction[{i}]: must be finite and >= 0, got {}",
+                mu[i]
+            )));
+        }
+        out.push(ContactPoint::new(Point3::from(p[i]), n[i] / len, mu[i]));
+    }
+    Ok(out)
+}
+
+fn params_from(
+    center: [f64; 3],
+    max_radius: f64,
+    edges: usize,
+    soft_finger: Option<f64>,
+) -> PyResult<WrenchParams> {
+    if !center.iter().all(|c| c.is_finite()) {
+        return Err(value_error(format!(
+            "center: must be finite, got {center:?}"
+        )));
+    }
+    if !(max_radius.is_finite() && max_radius > 0.0) {
+        return Err(value_error(format!(
+            "max_radius: must be finite and > 0, got {max_radius}"
+        )));
+    }
+    if edges < 3 {
+        return Err(value_error(format!("edges: must be >= 3, got {edges}")));
+    }
+    if let Some(g) = soft_finger {
+        if !(g.is_finite() && g >= 0.0) {
+            return Err(value_error(format!(
+                "soft_finger: must be finite and >= 0, got {g}"
+            )));
+        }
+    }
+    Ok(WrenchParams::new(Point3::from(center), max_radius)
+        .with_edges(edges)
+        .with_soft_finger(soft_finger))
+}
+
+fn wrench_array<'py>(py: Python<'py>, w: &[Wrench]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = w.iter().flat_map(|w| w.iter().copied()).collect();
+    numpy::PyArray1::from_vec(py, flat)
+        .reshape([w.len(), 6])
+        .map_err(|e| value_error(e.to_string()))
+}
+
+/// Contact wrenches (k, 6) of contacts at `points` (n, 3) with inward `normals` (n, 3) and
+/// `friction` (n,), torques about `center` (3,) divided by `max_radius`; `soft_finger` is the
+/// torsional friction coefficient (length) or None for point contacts.
+#[pyfunction]
+#[pyo3(signature = (points, normals, friction, center, max_radius, edges=8, soft_finger=None))]
+#[allow(clippy::too_many_arguments)]
+fn quality_grasp_wrenches<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    normals: PyReadonlyArray2<'py, f64>,
+    friction: PyReadonlyArray1<'py, f64>,
+    center: [f64; 3],
+    max_radius: f64,
+    edges: usize,
+    soft_finger: Option<f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let contacts = contacts_from(&points, &normals, &friction)?;
+    let params = params_from(center, max_radius, edges, soft_finger)?;
+    wrench_array(py, &grasp_wrenches(&contacts, &params))
+}
+
+/// Exact L1 epsilon of a wrench set (n, 6): (epsilon, weakest direction, separating direction,
+/// vertices used).
+#[pyfunction]
+fn quality_epsilon(py: Python<'_>, wrenches: PyReadonlyArray2<'_, f64>) -> PyResult<EpsilonTuple> {
+    let w = wrenches_from(&wrenches, "wrenches")?;
+    Ok(epsilon_tuple(&py.detach(|| epsilon_l1(&w))))
+}
+
+/// Whether the origin is strictly inside the convex hull of the wrenches (n, 6).
+#[pyfunction]
+fn quality_is_force_closure(py: Python<'_>, wrenches: PyReadonlyArray2<'_, f64>) -> PyResult<bool> {
+    let w = wrenches_from(&wrenches, "wrenches")?;
+    Ok(py.detach(|| is_force_closure(&w)))
+}
+
+/// 6D volume of the convex hull of the wrenches (n, 6); 0 if they do not span 6D.
+#[pyfunction]
+fn quality_volume(py: Python<'_>, wrenches: PyReadonlyArray2<'_, f64>) -> PyResult<f64> {
+    let w = wrenches_from(&wrenches, "wrenches")?;
+    Ok(py.detach(|| hull_volume(&w)))
+}
+
+/// Exact epsilon of the Minkowski sum of conv({0} ∪ group) over consecutive groups of the
+/// wrenches (n, 6) with the given sizes (summing to n).
+#[pyfunction]
+fn quality_minkowski_epsilon(
+    py: Python<'_>,
+    wrenches: PyReadonlyArray2<'_, f64>,
+    group_sizes: Vec<usize>,
+) -> PyResult<EpsilonTuple> {
+    let w = wrenches_from(&wrenches, "wrenches")?;
+    if group_sizes.iter().sum::<usize>() != w.len() {
+        return Err(value_error(format!(
+            "group sizes sum to {}, but there are {} wrenches",
+            group_sizes.iter().sum::<usize>(),
+            w.len()
+        )));
+    }
+    let mut groups = Vec::with_capacity(group_sizes.len());
+    let mut start = 0;
+    for s in group_sizes {
+        groups.push(&w[start..start + s]);
+        start += s;
+    }
+    let sum = MinkowskiSum::new(&groups);
+    Ok(epsilon_tuple(
+        &py.detach(|| epsilon_support(&sum, &Tolerances::DEFAULT)),
+    ))
+}
+
+/// The quality `measure` (epsilon_l1, epsilon_linf or volume) of contacts given as for
+/// `quality_grasp_wrenches`.
+#[pyfunction]
+#[pyo3(signature = (
+    points, normals, friction, center, max_radius, edges=8, soft_finger=None, measure="epsilon_l1"
+))]
+#[allow(clippy::too_many_arguments)]
+fn quality_evaluate(
+    py: Python<'_>,
+    points: PyReadonlyArray2<'_, f64>,
+    normals: PyReadonlyArray2<'_, f64>,
+    friction: PyReadonlyArray1<'_, f64>,
+    center: [f64; 3],
+    max_radius: f64,
+    edges: usize,
+    soft_finger: Option<f64>,
+    measure: &str,
+) -> PyResult<f64> {
+    let m = QualityMeasure::from_name(measure).ok_or_else(|| {
+        value_error(format!(
+            "measure: expected epsilon_l1, epsilon_linf or volume, got {measure:?}"
+        ))
+    })?;
+    let contacts = contacts_from(&points, &normals, &friction)?;
+    let params = params_from(center, max_radius, edges, soft_finger)?;
+    Ok(py.detach(|| m.evaluate(&contacts, &params)))
+}
+
+/// Adds the quality functions to the `_core` module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(quality_grasp_wrenches, m)?)?;
+    m.add_function(wrap_pyfunction!(quality_epsilon, m)?)?;
+    m.add_function(wrap_pyfunction!(quality_is_force_closure, m)?)?;
+    m.add_function(wrap_pyfunction!(quality_volume, m)?)?;
+    m.add_function(wrap_pyfunction!(quality_minkowski_epsilon, m)?)?;
+    m.add_function(wrap_pyfunction!(quality_evaluate, m)?)?;
+    Ok(())
+}
