@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
-use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::PyReadonlyArray2;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -23,7 +23,6 @@ use primgrasp_core::object::GraspObject;
 use primgrasp_core::plan::{self as core_plan, PlanOptions, PlanResult, Scene};
 use primgrasp_core::primitives::sampling::{Density, SamplingParams};
 use primgrasp_core::primitives::{Candidate, Primitive, PrimitiveShape};
-use primgrasp_core::quality::{epsilon_l1, grasp_wrenches as core_grasp_wrenches, ContactPoint, WrenchParams};
 use primgrasp_core::simulate::GraspState;
 use primgrasp_core::workcell::{Obstacle, Workcell};
 
@@ -339,53 +338,6 @@ fn automatic_sampling<'py>(py: Python<'py>, primitive: PrimitiveArg, density: &s
     Ok(d)
 }
 
-/// Contact wrenches (n * edges, 6) of contacts at `points` (n, 3) with inward unit `normals`
-/// (n, 3) and `friction` (n,), torques about `center` (3,) divided by `max_radius` (m).
-#[pyfunction]
-#[pyo3(signature = (points, normals, friction, center, max_radius, edges=8))]
-fn grasp_wrenches<'py>(
-    py: Python<'py>,
-    points: PyReadonlyArray2<'py, f64>,
-    normals: PyReadonlyArray2<'py, f64>,
-    friction: PyReadonlyArray1<'py, f64>,
-    center: [f64; 3],
-    max_radius: f64,
-    edges: usize,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let p = vertices_from(&points, "points")?;
-    let n = vertices_from(&normals, "normals")?;
-    let mu = friction.as_array();
-    if n.len() != p.len() || mu.len() != p.len() {
-        return Err(value_error(format!("points, normals and friction need the same length, got {}, {}, {}", p.len(), n.len(), mu.len())));
-    }
-    if !(max_radius.is_finite() && max_radius > 0.0) {
-        return Err(value_error(format!("max_radius: must be finite and > 0, got {max_radius}")));
-    }
-    if edges < 3 {
-        return Err(value_error(format!("edges: must be >= 3, got {edges}")));
-    }
-    let contacts: Vec<ContactPoint> = (0..p.len()).map(|i| ContactPoint::new(p[i], n[i].coords.normalize(), mu[i])).collect();
-    let params = WrenchParams::new(Pt3::new(center[0], center[1], center[2]), max_radius).with_edges(edges);
-    let w = core_grasp_wrenches(&contacts, &params);
-    let rows: Vec<Vec<f64>> = w.iter().map(|w| w.iter().copied().collect()).collect();
-    PyArray2::from_vec2(py, &rows).map_err(|e| value_error(e.to_string()))
-}
-
-/// Ferrari-Canny epsilon (L1) of a wrench set (n, 6) and the weakest direction (6,) or None.
-#[pyfunction]
-fn epsilon(wrenches: PyReadonlyArray2<'_, f64>) -> PyResult<(f64, Option<Vec<f64>>)> {
-    let a = wrenches.as_array();
-    if a.ncols() != 6 {
-        return Err(value_error(format!("wrenches: expected shape (n, 6), got {:?}", a.shape())));
-    }
-    let w: Vec<_> = a.rows().into_iter().map(|r| primgrasp_core::quality::Wrench::from_iterator(r.iter().copied())).collect();
-    if w.iter().any(|w| !w.iter().all(|x| x.is_finite())) {
-        return Err(value_error("wrenches: every entry must be finite"));
-    }
-    let r = epsilon_l1(&w);
-    Ok((r.epsilon, r.weakest_direction.map(|d| d.iter().copied().collect())))
-}
-
 /// The Barrett hand's geometry: for each link, its convex pieces as vertex lists (link frame, m),
 /// plus the joint names and the preshape spreads.
 #[pyfunction]
@@ -475,8 +427,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(generate_candidates, m)?)?;
     m.add_function(wrap_pyfunction!(automatic_sampling, m)?)?;
-    m.add_function(wrap_pyfunction!(grasp_wrenches, m)?)?;
-    m.add_function(wrap_pyfunction!(epsilon, m)?)?;
     m.add_function(wrap_pyfunction!(hand_geometry, m)?)?;
     m.add_function(wrap_pyfunction!(hand_link_poses, m)?)?;
     m.add_function(wrap_pyfunction!(arm_palm_pose, m)?)?;
