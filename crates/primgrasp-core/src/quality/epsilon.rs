@@ -74,11 +74,13 @@
 //!
 //! Every expansion turns a point that is not yet a vertex of `P` into one: for an explicit set
 //! the support search skips vertices, and a support point beyond a facet of `P` is not on or
-//! beneath it, so it is not a vertex either. `H` has finitely many vertices (at most `N` for an
-//! explicit set), and support points are vertices of `H` (the support function must return
-//! one; [`MinkowskiSum`](super::linf::MinkowskiSum) does). So there are at most `N - 7`
-//! expansions; once all wrenches are vertices the support test passes trivially. Each
-//! expansion costs `O(N)` for the support point plus `O(visible + new facets)`.
+//! beneath it, so it is not a vertex either (a support function returning a vertex of `P` again
+//! ends the search, uncertified). Support points come from a finite set: the `N` wrenches, or
+//! for a support function the candidates it can return (the vertices of `H`, or for
+//! [`MinkowskiSum`](super::linf::MinkowskiSum) the sums of one vertex per summand). So there are
+//! at most `N - 7` expansions for an explicit set; once all wrenches are vertices the support
+//! test passes trivially. Each expansion costs `O(N)` for the support point plus
+//! `O(visible + new facets)`.
 //!
 //! # Robustness
 //!
@@ -225,9 +227,11 @@ pub fn is_force_closure(wrenches: &[Wrench]) -> bool {
 /// A convex polytope in wrench space given by its support function, for [`epsilon_support`].
 ///
 /// The polytope must have finitely many vertices, and [`support_point`](Self::support_point)
-/// must return one of them (this guarantees termination; see the module documentation).
+/// must return a point of a fixed finite set (such as the vertices) that maximises `u . x` over
+/// the polytope; this guarantees termination (see the module documentation).
 pub trait SupportMap {
-    /// A vertex `x` of the polytope maximising `u . x` (`u` is a unit vector).
+    /// A point `x` of the polytope maximising `u . x` (`u` is a unit vector), from a fixed finite
+    /// set of candidates (a vertex, ideally).
     fn support_point(&self, u: &Wrench) -> Wrench;
     /// An upper bound on `|x|` over the polytope, of the order of the largest one: the scale
     /// that the relative [`Tolerances`] are multiplied by.

@@ -680,7 +680,7 @@ impl Hull {
     /// unless every 4-face occurs exactly twice (a visible region that is not a ball).
     fn link_new_facets(&mut self, first_new: usize) -> bool {
         let m = self.created.len() - first_new;
-        let need = (8 * m).next_power_of_two().max(64);
+        let need = (16 * m).next_power_of_two().max(64);
         if self.table.len() < need {
             self.table = vec![(0, 0, 0); need];
         }

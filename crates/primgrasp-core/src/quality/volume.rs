@@ -19,9 +19,13 @@
 //! volume by a relative amount of that order.
 //!
 //! The result is certified when every ridge is convex within the visibility tolerance and the
-//! determinants have one sign (up to `1e-12` of their sum); otherwise the hull is built again with the smaller
-//! visibility tolerance and then with the perturbed input, as for epsilon (epsilon module,
-//! "Robustness").
+//! determinants have one sign (up to `1e-12` of their sum); otherwise it is built once more,
+//! from the input perturbed by at most `1e-12` of the scale and with a visibility tolerance
+//! 1000 times smaller, as in the last attempt for epsilon (epsilon module, "Robustness"). The
+//! volume is then exact for the perturbed set, whose points are within `2.5e-12` of the scale of
+//! the input's: it differs from the input's by at most that times the hull's surface area
+//! (about `1e-11` relative on grasp sets). Among the benchmark's grasp sets only some with many
+//! contacts on boxes, whose wrenches have many exact coplanarities, need it.
 
 use super::epsilon::{joggle, scaled_points, Tolerances, JOGGLE, VISIBILITY};
 use super::hull::{det6, initial_simplex, sub, Hull, Start, NONE, V6};
@@ -60,7 +64,9 @@ fn volume_via(wrenches: &[Wrench], tol: &Tolerances, local: bool) -> f64 {
     };
     let sup_tol = tol.support * scale;
     let mut vol = 0.0;
-    for (attempt, vis) in VISIBILITY.iter().enumerate() {
+    // Attempts 1 and 3 of the epsilon module's "Robustness" (the smaller visibility tolerance
+    // alone makes things worse on the many exact coplanarities of a full grasp hull).
+    for (attempt, vis) in VISIBILITY.iter().enumerate().step_by(2) {
         if attempt == 2 {
             joggle(&mut pts, JOGGLE * scale);
         }
