@@ -14,7 +14,7 @@ use parry3d_f64::query::{self, ClosestPoints, ShapeCastOptions};
 use parry3d_f64::shape::{SharedShape, TriMesh};
 
 use crate::hand::Link;
-use crate::mesh_proximity::{closest_points_piece_mesh, triangles_near, PieceBox};
+use crate::mesh_proximity::{box_axes_lower_bound, certified_distance, distance_piece_mesh, triangles_near, PieceBox};
 use crate::math::{Pose, Pt3, Vec3};
 
 /// What a body is in the scene.
@@ -89,7 +89,7 @@ impl World {
             let pp = pose * p.local;
             self.bodies.iter().any(|b| {
                 query::intersection_test(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref()).unwrap_or(true)
-                    || b.solid.as_ref().is_some_and(|s| s.contains_point(&b.pose, &(pose * p.vertices[0])))
+                    || b.solid.as_ref().is_some_and(|s| s.contains_point(&b.pose, &(pose * p.inside)))
             })
         })
     }
@@ -120,23 +120,29 @@ impl World {
                 }
                 // The hull's distance first; the exact one only where the hull is near.
                 let mut d = match &b.hull {
-                    Some(h) => query::distance(&pp, p.shape.as_ref(), &b.pose, h.as_ref()).unwrap_or(0.0),
+                    Some(h) => convex_distance(&pp, p.shape.as_ref(), &b.pose, h.as_ref()),
                     None => f64::NEG_INFINITY,
                 };
                 let mut witness = None;
                 if d <= exact_below && d < best.distance {
                     // Closest points within the margin prune every BVH node farther than it.
-                    let cp = match b.shape.as_trimesh() {
-                        Some(mesh) => Ok(closest_points_piece_mesh(&pp, p.shape.as_ref(), &b.pose, mesh, exact_below)),
-                        None => query::closest_points(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref(), exact_below),
-                    };
-                    d = match cp {
-                        Ok(ClosestPoints::Intersecting) | Err(_) => 0.0,
-                        Ok(ClosestPoints::WithinMargin(a, c)) => {
-                            witness = Some((a, c));
-                            (a - c).norm()
+                    d = match b.shape.as_trimesh() {
+                        Some(mesh) => {
+                            let (cp, dist) = distance_piece_mesh(&pp, p.shape.as_ref(), &b.pose, mesh, exact_below);
+                            if let ClosestPoints::WithinMargin(a, c) = cp {
+                                witness = Some((a, c));
+                            }
+                            dist
                         }
-                        Ok(ClosestPoints::Disjoint) => exact_below,
+                        None => match query::closest_points(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref(), exact_below) {
+                            Ok(ClosestPoints::Intersecting) | Err(_) => 0.0,
+                            Ok(ClosestPoints::WithinMargin(a, c)) => {
+                                witness = Some((a, c));
+                                let lb = box_axes_lower_bound(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref());
+                                certified_distance(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref(), &a, &c, lb)
+                            }
+                            Ok(ClosestPoints::Disjoint) => exact_below,
+                        },
                     };
                 }
                 if d < best.distance {
@@ -215,6 +221,29 @@ impl World {
                 });
             }
         }
+    }
+}
+
+/// A certified lower bound of the distance between two convex shapes (0 when they overlap):
+/// GJK's answer checked by [`certified_distance`].
+pub fn convex_distance(pa: &Pose, a: &dyn parry3d_f64::shape::Shape, pb: &Pose, b: &dyn parry3d_f64::shape::Shape) -> f64 {
+    match query::closest_points(pa, a, pb, b, f64::MAX) {
+        Ok(ClosestPoints::WithinMargin(wa, wb)) => {
+            let d = (wb - wa).norm();
+            let n = (wb - wa).try_normalize(1e-300);
+            // Only when GJK has not converged is the box bound needed (it costs more).
+            let quick = match (n, a.as_support_map(), b.as_support_map()) {
+                (Some(n), Some(sa), Some(sb)) => n.dot(&(sb.support_point(pb, &-n) - sa.support_point(pa, &n))) >= d - 1e-9 * (1.0 + d),
+                _ => true,
+            };
+            if quick {
+                d
+            } else {
+                certified_distance(pa, a, pb, b, &wa, &wb, box_axes_lower_bound(pa, a, pb, b))
+            }
+        }
+        Ok(ClosestPoints::Disjoint) => f64::MAX,
+        _ => 0.0,
     }
 }
 

@@ -10,7 +10,7 @@
 //! ours depends only on where the hand ends up.
 
 use crate::collision::{BodyKind, RawContact, World};
-use crate::hand::{Hand, HandState, LinkId};
+use crate::hand::{HandModel, HandState, LinkId};
 use crate::math::{Pose, Pt3, Vec3};
 
 /// One contact between a hand link and a body, in the plan frame.
@@ -76,7 +76,7 @@ fn body_key(b: BodyKind) -> usize {
 /// Every contact of the hand at `palm_pose` and `state` with the bodies of `world`, merged.
 /// `friction(link, body)` gives the coefficient of each pair.
 pub fn find_contacts(
-    hand: &Hand,
+    hand: &HandModel,
     state: &HandState,
     palm_pose: &Pose,
     world: &World,
@@ -111,11 +111,11 @@ mod tests {
     #[test]
     fn merge_keeps_the_closest_of_each_cluster_per_link() {
         let m = merge(
-            vec![c(LinkId::Palm, 0.0, 1e-4), c(LinkId::Palm, 0.002, 5e-5), c(LinkId::Palm, 0.010, 0.0), c(LinkId::Distal(0), 0.001, 1e-4)],
+            vec![c(LinkId(0), 0.0, 1e-4), c(LinkId(0), 0.002, 5e-5), c(LinkId(0), 0.010, 0.0), c(LinkId(6), 0.001, 1e-4)],
             3e-3,
         );
         assert_eq!(m.len(), 3);
-        assert!(m.iter().any(|k| k.link == LinkId::Palm && (k.point.x - 0.002).abs() < 1e-12));
-        assert!(m.iter().any(|k| k.link == LinkId::Distal(0)));
+        assert!(m.iter().any(|k| k.link == LinkId(0) && (k.point.x - 0.002).abs() < 1e-12));
+        assert!(m.iter().any(|k| k.link == LinkId(6)));
     }
 }

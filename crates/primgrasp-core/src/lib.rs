@@ -11,6 +11,7 @@
 //! Poses are [`nalgebra::Isometry3<f64>`] mapping local coordinates to the parent frame.
 
 pub mod arm;
+pub mod closing;
 pub mod collision;
 pub mod contacts;
 pub mod hand;

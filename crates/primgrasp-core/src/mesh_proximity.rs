@@ -30,6 +30,15 @@
 //! The result is the minimum over the same triangles as a plain margin-limited query over the
 //! whole mesh (every triangle within `m` of the piece passes both filters), so it is the same
 //! distance and the same closest points, only with far fewer GJK queries.
+//!
+//! 4. **Certified distance.** GJK's answer is the distance between two points of the shapes, so
+//!    it can only be too large, and it is on exactly parallel faces (a box pad against a box
+//!    face, the parallel jaw's common case: 10.8 mm for a true 10 mm). Conservative advancement
+//!    needs a lower bound, so every answer is checked ([`certified_distance`]): with `n` the
+//!    unit vector between the witness points, the shapes' support points along `n` give the
+//!    separation `L` of their projections on `n`, a lower bound; when GJK has converged, `L`
+//!    equals its distance (to rounding), and the distance stands. Otherwise the larger of `L`
+//!    and the separating-axis bound `lb` of step 2 is used instead.
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::partitioning::BvhNode;
@@ -88,6 +97,13 @@ impl PieceBox {
         })
     }
 
+    /// True when the triangle's normal lies along one of the box's axes (within 1e-9): a face
+    /// of the box parallel to the triangle.
+    pub fn parallel_to_face(&self, t: &Triangle) -> bool {
+        let Some(n) = (t.b - t.a).cross(&(t.c - t.a)).try_normalize(0.0) else { return false };
+        self.axes.iter().any(|a| n.dot(a).abs() > 1.0 - 1e-9)
+    }
+
     /// The separating-axis lower bound `lb(T) >= 0` of the distance from the piece to the
     /// triangle `t` (mesh frame).
     pub fn lower_bound(&self, t: &Triangle) -> f64 {
@@ -141,20 +157,89 @@ pub fn closest_points_piece_mesh(
     triangles_near(&bx, mesh, margin, &mut candidates);
     candidates.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
 
+    closest_points_certified(&rel, piece, &bx, mesh, margin, &candidates, piece_pose, mesh_pose).0
+}
+
+/// [`closest_points_piece_mesh`] with a certified lower bound of the distance (module docs,
+/// step 4): `(closest points, distance)`, the distance `0` when intersecting and `margin` when
+/// disjoint.
+pub fn distance_piece_mesh(piece_pose: &Pose, piece: &dyn Shape, mesh_pose: &Pose, mesh: &TriMesh, margin: f64) -> (ClosestPoints, f64) {
+    let rel = piece_pose.inv_mul(mesh_pose).inverse();
+    let bx = PieceBox::new(piece, &rel);
+    let mut candidates = Vec::new();
+    triangles_near(&bx, mesh, margin, &mut candidates);
+    candidates.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    closest_points_certified(&rel, piece, &bx, mesh, margin, &candidates, piece_pose, mesh_pose)
+}
+
+/// A lower bound of the distance between convex shapes `a` at `pa` and `b` at `pb` whose GJK
+/// closest points are `wa` and `wb` (module docs, step 4); `fallback` is another lower bound,
+/// used when GJK has not converged.
+pub fn certified_distance(pa: &Pose, a: &dyn Shape, pb: &Pose, b: &dyn Shape, wa: &Pt3, wb: &Pt3, fallback: f64) -> f64 {
+    let d = (wb - wa).norm();
+    let (Some(sa), Some(sb)) = (a.as_support_map(), b.as_support_map()) else { return d };
+    let Some(n) = (wb - wa).try_normalize(1e-300) else { return d };
+    let pa_n = sa.support_point(pa, &n);
+    let pb_n = sb.support_point(pb, &-n);
+    let l = n.dot(&(pb_n - pa_n));
+    if l >= d - 1e-9 * (1.0 + d) {
+        d
+    } else {
+        l.max(fallback).clamp(0.0, d)
+    }
+}
+
+/// The separating-axis lower bound of the distance between two convex shapes from their
+/// bounding boxes' face axes (which contain them): `max over those axes of the projections'
+/// gap`, at least 0.
+pub fn box_axes_lower_bound(pa: &Pose, a: &dyn Shape, pb: &Pose, b: &dyn Shape) -> f64 {
+    let ba = PieceBox::new(a, pa);
+    let bb = PieceBox::new(b, pb);
+    let mut lb = 0.0_f64;
+    let d = bb.centre - ba.centre;
+    for axis in ba.axes.iter().chain(bb.axes.iter()) {
+        let ra: f64 = (0..3).map(|k| ba.half[k] * axis.dot(&ba.axes[k]).abs()).sum();
+        let rb: f64 = (0..3).map(|k| bb.half[k] * axis.dot(&bb.axes[k]).abs()).sum();
+        lb = lb.max(axis.dot(&d).abs() - ra - rb);
+    }
+    lb
+}
+
+#[allow(clippy::too_many_arguments)]
+fn closest_points_certified(
+    rel: &Pose,
+    piece: &dyn Shape,
+    bx: &PieceBox,
+    mesh: &TriMesh,
+    margin: f64,
+    candidates: &[(f64, u32)],
+    piece_pose: &Pose,
+    mesh_pose: &Pose,
+) -> (ClosestPoints, f64) {
+    let rel = *rel;
     // (distance, point on the piece in its frame, point on the mesh in the mesh frame)
     let mut best: Option<(f64, Pt3, Pt3)> = None;
-    for &(lb, i) in &candidates {
+    let mut certified = f64::INFINITY;
+    for &(lb, i) in candidates {
         let cut = best.map_or(margin, |b| b.0);
         if lb > cut {
             break;
         }
         // Triangle first, piece second, in the mesh frame: parry's per-part query.
         let tri = mesh.triangle(i);
+        // GJK can overstate a distance (step 4): its answers are certified, and a triangle
+        // parallel to a face of the piece's box, where it fails, keeps its separating-axis bound
+        // whatever GJK says (that bound is exact for overlapping parallel faces).
+        if bx.parallel_to_face(&tri) {
+            certified = certified.min(lb);
+        }
         match DefaultQueryDispatcher.closest_points(&rel, &tri, piece, cut) {
-            Ok(ClosestPoints::Intersecting) => return ClosestPoints::Intersecting,
+            Ok(ClosestPoints::Intersecting) => return (ClosestPoints::Intersecting, 0.0),
             Ok(ClosestPoints::WithinMargin(on_tri, on_piece)) => {
                 let d = (on_tri - rel * on_piece).norm();
-                if best.is_none_or(|b| d < b.0) {
+                let c = certified_distance(&Pose::identity(), &tri, &rel, piece, &on_tri, &(rel * on_piece), lb);
+                certified = certified.min(c);
+                if d <= cut && best.is_none_or(|b| d < b.0) {
                     best = Some((d, on_piece, on_tri));
                 }
             }
@@ -162,8 +247,8 @@ pub fn closest_points_piece_mesh(
         }
     }
     match best {
-        Some((_, on_piece, on_tri)) => ClosestPoints::WithinMargin(piece_pose * on_piece, mesh_pose * on_tri),
-        None => ClosestPoints::Disjoint,
+        Some((d, on_piece, on_tri)) => (ClosestPoints::WithinMargin(piece_pose * on_piece, mesh_pose * on_tri), certified.min(d)),
+        None => (ClosestPoints::Disjoint, certified.min(margin)),
     }
 }
 

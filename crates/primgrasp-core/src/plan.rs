@@ -11,7 +11,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::collision::BodyKind;
-use crate::hand::{Hand, LinkId};
+use crate::hand::{HandModel, LinkId};
 use crate::material::{FrictionTable, UnknownMaterialPair};
 use crate::object::GraspObject;
 use crate::primitives::rules::{generate_all, START_DISTANCE};
@@ -25,7 +25,7 @@ use crate::workcell::Workcell;
 #[derive(Clone, Debug)]
 pub struct Scene {
     /// The hand model.
-    pub hand: Hand,
+    pub hand: HandModel,
     /// The object (its frame is the plan frame).
     pub object: GraspObject,
     /// Friction coefficients by material pair.
@@ -36,7 +36,7 @@ pub struct Scene {
 
 impl Scene {
     /// An isolated object: no obstacle, no arm.
-    pub fn isolated(hand: Hand, object: GraspObject, friction: FrictionTable) -> Self {
+    pub fn isolated(hand: HandModel, object: GraspObject, friction: FrictionTable) -> Self {
         Self { hand, object, friction, workcell: Workcell::default() }
     }
 }
@@ -118,13 +118,12 @@ pub struct PlanResult {
 
 /// The friction coefficient of every (link, body) pair, looked up once per plan.
 fn friction_lookup(scene: &Scene) -> Result<Vec<(LinkId, BodyKind, f64)>, UnknownMaterialPair> {
-    let state = scene.hand.open_state(0.0);
     let mut bodies = vec![(BodyKind::Object, scene.object.material.as_str())];
     bodies.extend(scene.workcell.obstacles.iter().enumerate().map(|(i, o)| (BodyKind::Obstacle(i), o.material.as_str())));
     let mut out = Vec::new();
-    for (id, _) in scene.hand.link_poses(&state) {
+    for (i, link) in scene.hand.links.iter().enumerate() {
         for &(body, material) in &bodies {
-            out.push((id, body, scene.friction.get(&scene.hand.link(id).material, material)?));
+            out.push((LinkId(i), body, scene.friction.get(&link.material, material)?));
         }
     }
     Ok(out)
@@ -188,15 +187,15 @@ pub fn plan_cancellable(
     if !sim.max_approach.is_finite() {
         sim.max_approach = START_DISTANCE + 2.0 * scene.object.bounding_radius();
     }
-    let ctx = TrialContext {
-        hand: &scene.hand,
-        world: &world,
-        friction: &friction,
-        wrench_params: WrenchParams::new(scene.object.cog, scene.object.max_radius).with_edges(options.friction_edges),
-        measure: options.measure,
-        settings: sim,
-        reach: if scene.workcell.arm.is_some() { Some(&reach) } else { None },
-    };
+    let ctx = TrialContext::new(
+        &scene.hand,
+        &world,
+        &friction,
+        WrenchParams::new(scene.object.cog, scene.object.max_radius).with_edges(options.friction_edges),
+        options.measure,
+        sim,
+        if scene.workcell.arm.is_some() { Some(&reach) } else { None },
+    );
     let run = |c: &Candidate| {
         if cancel.load(Ordering::Relaxed) {
             return None;

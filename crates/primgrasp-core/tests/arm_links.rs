@@ -16,7 +16,7 @@ fn links_intersect(a: &Link, pa: &Pose, b: &Link, pb: &Pose) -> bool {
 /// `n + 1` is the Barrett palm on the tool frame (adjacent to the last link).
 fn overlaps(arm: &SerialArm, q: &[f64]) -> Vec<(usize, usize)> {
     let mut links: Vec<Link> = arm.links.clone();
-    links.push(barrett_bh8().palm);
+    links.push(barrett_bh8().links[0].clone());
     let mut poses = arm.link_poses(q);
     poses.push(arm.tool_pose(q));
     let mut out = Vec::new();

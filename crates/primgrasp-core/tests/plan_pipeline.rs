@@ -15,7 +15,7 @@ fn cylinder_plan_finds_force_closure_grasps() {
     eprintln!("{:?} in {:?}", r.summary, t.elapsed());
     for &i in r.ranking.iter().take(5) {
         let g = r.trials[i].grasp.as_ref().unwrap();
-        eprintln!("cand {i} {:?} q={:.4} contacts={} backoff={} stops={:?}", r.candidates[i].preshape, g.quality, g.contacts.len(), r.trials[i].backoff_steps, g.finger_stops);
+        eprintln!("cand {i} {:?} q={:.4} contacts={} backoff={} stops={:?}", r.candidates[i].preshape, g.quality, g.contacts.len(), r.trials[i].backoff_steps, g.stops);
     }
     assert!(r.summary.force_closure > 0);
     assert_eq!(r.summary.tested, r.candidates.len());

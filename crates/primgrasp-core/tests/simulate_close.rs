@@ -9,7 +9,8 @@ use primgrasp_core::collision::{mesh_body, BodyKind, World};
 use primgrasp_core::hand::{barrett_bh8, LinkId, Preshape};
 use primgrasp_core::math::{Pose, Pt3, Vec3};
 use primgrasp_core::quality::{QualityMeasure, WrenchParams};
-use primgrasp_core::simulate::{FingerStop, SimSettings, TrialContext};
+use primgrasp_core::closing::{Stop, Touched};
+use primgrasp_core::simulate::{SimSettings, TrialContext};
 
 fn world_with_box(size: [f64; 3], pose: Pose) -> World {
     let (v, t) = common::box_mesh(size);
@@ -17,16 +18,18 @@ fn world_with_box(size: [f64; 3], pose: Pose) -> World {
     World { bodies: vec![mesh_body(BodyKind::Object, mesh, None, pose)] }
 }
 
-fn ctx<'a>(hand: &'a primgrasp_core::hand::Hand, world: &'a World, friction: &'a (dyn Fn(LinkId, BodyKind) -> f64 + Sync)) -> TrialContext<'a> {
-    TrialContext {
-        hand,
-        world,
-        friction,
-        wrench_params: WrenchParams::new(Pt3::origin(), 0.1),
-        measure: QualityMeasure::EpsilonL1,
-        settings: SimSettings { max_approach: 0.3, ..SimSettings::default() },
-        reach: None,
-    }
+fn ctx<'a>(hand: &'a primgrasp_core::hand::HandModel, world: &'a World, friction: &'a (dyn Fn(LinkId, BodyKind) -> f64 + Sync)) -> TrialContext<'a> {
+    let settings = SimSettings { max_approach: 0.3, ..SimSettings::default() };
+    TrialContext::new(hand, world, friction, WrenchParams::new(Pt3::origin(), 0.1), QualityMeasure::EpsilonL1, settings, None)
+}
+
+// Barrett indices (hand/barrett.rs): joints 2, 3, 4 are the proximals and 5, 6, 7 the distals of
+// finger 1, finger 2 and the thumb; links 3, 4, 5 the proximal and 6, 7, 8 the distal links.
+const PROXIMAL: [usize; 3] = [2, 3, 4];
+const DISTAL: [usize; 3] = [5, 6, 7];
+
+fn link_pose(hand: &primgrasp_core::hand::HandModel, st: &primgrasp_core::hand::HandState, link: usize) -> Pose {
+    hand.link_poses(st)[link].1
 }
 
 #[test]
@@ -37,20 +40,31 @@ fn a_blocked_proximal_link_lets_the_distal_close_alone() {
     let world = world_with_box([0.04, 0.02, 0.01], Pose::translation(-0.025, 0.085, 0.030));
     let mu = |_: LinkId, _: BodyKind| 0.3;
     let c = ctx(&hand, &world, &mu);
-    let open = hand.open_state(Preshape::Cylindrical.spread());
-    let (st, stops) = c.close(&Pose::identity(), &open);
-    let f = 1;
-    let coupled = st.proximal[f] / 3.0;
-    assert!(st.proximal[f] > 0.05 && st.proximal[f] < 1.5, "proximal stopped by the slab: {}", st.proximal[f]);
-    assert!(st.distal[f] > coupled + 0.05, "distal {} beyond coupling {}", st.distal[f], coupled);
-    assert!(matches!(stops[f], FingerStop::Contact { .. }), "{:?}", stops[f]);
+    let open = hand.open_state(Preshape::Cylindrical).clone();
+    let (st, stops) = c.close(&Pose::identity(), &open, Preshape::Cylindrical);
+    let (p, d) = (st.q[PROXIMAL[1]], st.q[DISTAL[1]]);
+    assert!(p > 0.05 && p < 1.5, "proximal stopped by the slab: {p}");
+    assert!(d > p / 3.0 + 0.05, "distal {d} beyond coupling {}", p / 3.0);
+    assert!(stops.contains(&Stop::Touch { link: LinkId(4), touched: Touched::Body(BodyKind::Object) }), "{stops:?}");
     // The proximal link rests within the contact gap of the slab, without overlapping it.
-    let fr = hand.finger_frames(f, &st);
-    let d = world.clearance(&hand.fingers[f].proximal_link, &fr.proximal, 0.01).distance;
-    assert!(d > 0.0 && d <= c.settings.gap, "proximal clearance {d}");
-    // Fingers that touch nothing close to their joint limits.
-    assert_eq!(stops[0], FingerStop::Limit);
-    assert!((st.proximal[0] - hand.fingers[0].proximal.upper).abs() < 1e-12);
+    let gap = world.clearance(hand.link(LinkId(4)), &link_pose(&hand, &st, 4), 0.01).distance;
+    assert!(gap > 0.0 && gap <= c.settings.gap, "proximal clearance {gap}");
+    // Finger 1 touches nothing but the hand: it curls until its distal link meets the palm,
+    // and stops a gap short of it.
+    assert!(stops.contains(&Stop::Touch { link: LinkId(6), touched: Touched::Link(LinkId(0)) }), "{stops:?}");
+    let pieces_gap = |a: usize, b: usize| {
+        let poses = hand.link_poses(&st);
+        let mut best = f64::INFINITY;
+        for x in &hand.links[a].pieces {
+            for y in &hand.links[b].pieces {
+                let d = parry3d_f64::query::distance(&(poses[a].1 * x.local), x.shape.as_ref(), &(poses[b].1 * y.local), y.shape.as_ref()).unwrap();
+                best = best.min(d);
+            }
+        }
+        best
+    };
+    let g = pieces_gap(6, 0);
+    assert!(g > 0.0 && g <= c.settings.gap, "finger 1 distal to palm {g}");
 }
 
 #[test]
@@ -60,11 +74,10 @@ fn a_distal_contact_stops_the_whole_finger_on_the_coupling() {
     let world = world_with_box([0.04, 0.02, 0.2], Pose::translation(-0.025, 0.13, 0.15));
     let mu = |_: LinkId, _: BodyKind| 0.3;
     let c = ctx(&hand, &world, &mu);
-    let (st, stops) = c.close(&Pose::identity(), &hand.open_state(0.0));
-    assert_eq!(stops[1], FingerStop::Contact { link: LinkId::Distal(1), body: BodyKind::Object });
-    assert!((st.distal[1] - st.proximal[1] / 3.0).abs() < 1e-12);
-    let fr = hand.finger_frames(1, &st);
-    let d = world.clearance(&hand.fingers[1].distal_link, &fr.distal, 0.01).distance;
+    let (st, stops) = c.close(&Pose::identity(), hand.open_state(Preshape::Cylindrical), Preshape::Cylindrical);
+    assert!(stops.contains(&Stop::Touch { link: LinkId(7), touched: Touched::Body(BodyKind::Object) }), "{stops:?}");
+    assert!((st.q[DISTAL[1]] - st.q[PROXIMAL[1]] / 3.0).abs() < 1e-12);
+    let d = world.clearance(hand.link(LinkId(7)), &link_pose(&hand, &st, 7), 0.01).distance;
     assert!(d > 0.0 && d <= c.settings.gap, "distal clearance {d}");
 }
 
@@ -74,7 +87,7 @@ fn approach_stops_within_the_gap_of_the_object() {
     let world = world_with_box([0.5, 0.5, 0.1], Pose::translation(0.0, 0.0, 0.2));
     let mu = |_: LinkId, _: BodyKind| 0.3;
     let c = ctx(&hand, &world, &mu);
-    let open = hand.open_state(0.0);
+    let open = hand.open_state(Preshape::Cylindrical).clone();
     let (stop, travel) = c.approach(&Pose::identity(), &open);
     // The box's face is at z = 0.15: the hand stops with its highest point one gap below it.
     let top = hand

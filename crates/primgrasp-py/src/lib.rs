@@ -16,7 +16,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use primgrasp_core::hand::{barrett_bh8, Hand, HandState};
+use primgrasp_core::hand::{barrett_bh8, HandModel, HandSpec, HandState, Preshape};
 use primgrasp_core::material::FrictionTable;
 use primgrasp_core::math::{pose_from_wxyz, pose_to_wxyz, Pose, Pt3, Vec3};
 use primgrasp_core::object::GraspObject;
@@ -174,7 +174,7 @@ fn candidate_dict<'py>(py: Python<'py>, c: &Candidate) -> PyResult<Bound<'py, Py
     Ok(d)
 }
 
-fn link_poses_dict<'py>(py: Python<'py>, hand: &Hand, palm: &Pose, joints: &HandState) -> PyResult<Bound<'py, PyDict>> {
+fn link_poses_dict<'py>(py: Python<'py>, hand: &HandModel, palm: &Pose, joints: &HandState) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     for (id, local) in hand.link_poses(joints) {
         d.set_item(hand.link_name(id), pose_dict(py, &(palm * local))?)?;
@@ -182,7 +182,7 @@ fn link_poses_dict<'py>(py: Python<'py>, hand: &Hand, palm: &Pose, joints: &Hand
     Ok(d)
 }
 
-fn grasp_dict<'py>(py: Python<'py>, hand: &Hand, g: &GraspState) -> PyResult<Bound<'py, PyDict>> {
+fn grasp_dict<'py>(py: Python<'py>, hand: &HandModel, g: &GraspState) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("quality", g.quality)?;
     d.set_item("pose", pose_dict(py, &g.palm_pose)?)?;
@@ -213,7 +213,7 @@ fn grasp_dict<'py>(py: Python<'py>, hand: &Hand, g: &GraspState) -> PyResult<Bou
     Ok(d)
 }
 
-fn result_dict<'py>(py: Python<'py>, hand: &Hand, r: &PlanResult) -> PyResult<Bound<'py, PyDict>> {
+fn result_dict<'py>(py: Python<'py>, hand: &HandModel, r: &PlanResult) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     let cands = PyList::empty(py);
     for (c, t) in r.candidates.iter().zip(&r.trials) {
@@ -242,8 +242,11 @@ fn result_dict<'py>(py: Python<'py>, hand: &Hand, r: &PlanResult) -> PyResult<Bo
     Ok(out)
 }
 
-fn build_hand(link_materials: Vec<(String, String)>) -> PyResult<Hand> {
-    let mut hand = barrett_bh8();
+fn build_hand(base: Option<&PyHand>, link_materials: Vec<(String, String)>) -> PyResult<HandModel> {
+    let mut hand = match base {
+        Some(h) => (*h.model).clone(),
+        None => barrett_bh8(),
+    };
     for (link, material) in link_materials {
         if link == "*" {
             hand.set_material(&material);
@@ -254,6 +257,197 @@ fn build_hand(link_materials: Vec<(String, String)>) -> PyResult<Hand> {
         l.material = material;
     }
     Ok(hand)
+}
+
+/// A hand model compiled by the core: immutable, shared by every plan that uses it.
+#[pyclass(name = "Hand", frozen, module = "primgrasp._core")]
+struct PyHand {
+    model: Arc<HandModel>,
+}
+
+fn piece_dict<'py>(py: Python<'py>, p: &primgrasp_core::hand::ConvexPiece) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let shape = p.shape.as_ref();
+    let mut pose = p.local;
+    if let Some(c) = shape.as_cuboid() {
+        d.set_item("type", "box")?;
+        d.set_item("half_extents", v3(&c.half_extents))?;
+    } else if let Some(b) = shape.as_ball() {
+        d.set_item("type", "sphere")?;
+        d.set_item("radius", b.radius)?;
+    } else if let Some(c) = shape.as_capsule() {
+        d.set_item("type", "capsule")?;
+        d.set_item("radius", c.radius)?;
+        d.set_item("half_length", c.half_height())?;
+    } else if let Some(c) = shape.as_cylinder() {
+        // parry's cylinder runs along its y; the spec's along z (link.rs turned it by +90 deg).
+        d.set_item("type", "cylinder")?;
+        d.set_item("radius", c.radius)?;
+        d.set_item("half_length", c.half_height)?;
+        pose *= Pose::rotation(Vec3::x() * -std::f64::consts::FRAC_PI_2);
+    } else {
+        d.set_item("type", "convex")?;
+        d.set_item("vertices", p.vertices.iter().map(|v| v3(&(pose.inverse() * v).coords)).collect::<Vec<_>>())?;
+    }
+    d.set_item("pose", pose_dict(py, &pose)?)?;
+    Ok(d)
+}
+
+#[pymethods]
+impl PyHand {
+    /// The model's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.model.name.clone()
+    }
+
+    /// Where it came from (`builtin:NAME` or a file).
+    #[getter]
+    fn source(&self) -> String {
+        self.model.source.clone()
+    }
+
+    /// Link names, in link order (the root first).
+    #[getter]
+    fn link_names(&self) -> Vec<String> {
+        self.model.link_names()
+    }
+
+    /// Names of the moving joints, in joint order (the keys of a grasp's `joints`).
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.model.joints.iter().filter(|j| j.moves()).map(|j| j.name.clone()).collect()
+    }
+
+    /// DOF names.
+    #[getter]
+    fn dof_names(&self) -> Vec<String> {
+        self.model.dofs.iter().map(|d| d.name.clone()).collect()
+    }
+
+    /// Closing speed per DOF (name -> speed; 0: does not close).
+    #[getter]
+    fn close_speeds(&self) -> Vec<(String, f64)> {
+        self.model.dofs.iter().map(|d| (d.name.clone(), d.close_speed)).collect()
+    }
+
+    /// The preshapes the hand has (names of `Preshape`), in the paper's order.
+    #[getter]
+    fn preshape_names(&self) -> Vec<&'static str> {
+        Preshape::ALL.iter().filter(|p| self.model.preshapes[p.index()].is_some()).map(|p| p.name()).collect()
+    }
+
+    /// The start distance from the primitive (m) the hand asks for, if any.
+    #[getter]
+    fn standoff(&self) -> Option<f64> {
+        self.model.standoff
+    }
+
+    /// Every link's material, in link order.
+    #[getter]
+    fn link_materials(&self) -> Vec<(String, String)> {
+        self.model.links.iter().map(|l| (l.name.clone(), l.material.clone())).collect()
+    }
+
+    /// The preshape a rule asking for `name` gets on this hand (itself, or its fallback).
+    fn preshape_used(&self, name: &str) -> PyResult<&'static str> {
+        let p = Preshape::from_name(name).ok_or_else(|| value_error(format!("preshape: unknown {name:?}")))?;
+        Ok(self.model.preshape_used(p).unwrap_or(p).name())
+    }
+
+    /// Joint values (name -> rad or m) of the open state of preshape `name`.
+    fn preshape_joints(&self, name: &str) -> PyResult<Vec<(String, f64)>> {
+        let p = Preshape::from_name(name).ok_or_else(|| value_error(format!("preshape: unknown {name:?}")))?;
+        Ok(self.model.joint_values(self.model.open_state(p)))
+    }
+
+    /// Each link's collision pieces: a list of (link name, [piece dict]) in link order; a piece
+    /// dict has `type` (box, sphere, capsule, cylinder, convex), its sizes (m) and `pose` in
+    /// the link frame, as in the hand spec.
+    fn geometry<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let out = PyList::empty(py);
+        for l in &self.model.links {
+            let pieces = PyList::empty(py);
+            for p in &l.pieces {
+                pieces.append(piece_dict(py, p)?)?;
+            }
+            out.append((l.name.clone(), pieces))?;
+        }
+        Ok(out)
+    }
+
+    /// Link poses (name -> {position, wxyz}) with the palm frame at (`position`, `wxyz`) and
+    /// joint values `joints` (name -> rad or m; missing joints take the open value of the
+    /// hand's first preshape).
+    fn link_poses<'py>(&self, py: Python<'py>, position: [f64; 3], wxyz: [f64; 4], joints: std::collections::HashMap<String, f64>) -> PyResult<Bound<'py, PyDict>> {
+        let base = self.model.open_state(Preshape::Cylindrical);
+        let st = self.model.state_with(base, &joints);
+        link_poses_dict(py, &self.model, &pose_arg(position, wxyz, "pose")?, &st)
+    }
+
+    /// The number of link pairs checked against each other while closing from preshape `name`
+    /// (pairs joined by a joint, excluded by the file, or touching when open are not).
+    fn self_collision_pairs(&self, name: &str) -> PyResult<Vec<(String, String)>> {
+        let p = Preshape::from_name(name).ok_or_else(|| value_error(format!("preshape: unknown {name:?}")))?;
+        let cm = primgrasp_core::closing::ClosingModel::new(&self.model, primgrasp_core::simulate::SimSettings::default().gap);
+        let names = self.model.link_names();
+        Ok(cm.pairs(self.model.preshape_used(p).unwrap_or(p)).iter().map(|&(a, b)| (names[a].clone(), names[b].clone())).collect())
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Hand({:?}, {} links, {} DOFs)", self.model.name, self.model.links.len(), self.model.dofs.len())
+    }
+}
+
+/// A built-in hand by name (`barrett_bh8`, `parallel_jaw`); `parallel_jaw` takes sizes (m):
+/// `stroke`, `finger_length`, `pad_width`, `pad_length`, `finger_thickness`, `palm_size`.
+#[pyfunction]
+#[pyo3(signature = (name, *, params=None))]
+fn builtin_hand(name: &str, params: Option<std::collections::HashMap<String, Vec<f64>>>) -> PyResult<PyHand> {
+    use primgrasp_core::hand::{parallel_jaw, ParallelJawParams};
+    let params = params.unwrap_or_default();
+    if name == primgrasp_core::hand::parallel_jaw::NAME && !params.is_empty() {
+        let mut p = ParallelJawParams::default();
+        for (k, v) in &params {
+            let one = || -> PyResult<f64> {
+                if v.len() == 1 {
+                    Ok(v[0])
+                } else {
+                    Err(value_error(format!("{k}: expected one number, got {}", v.len())))
+                }
+            };
+            match k.as_str() {
+                "stroke" => p.stroke = one()?,
+                "finger_length" => p.finger_length = one()?,
+                "pad_width" => p.pad_width = one()?,
+                "pad_length" => p.pad_length = one()?,
+                "finger_thickness" => p.finger_thickness = one()?,
+                "palm_size" if v.len() == 3 => p.palm_size = [v[0], v[1], v[2]],
+                "palm_size" => return Err(value_error(format!("palm_size: expected 3 numbers, got {}", v.len()))),
+                other => {
+                    return Err(value_error(format!(
+                        "{other}: unknown parallel_jaw parameter; expected stroke, finger_length, pad_width, pad_length, finger_thickness or palm_size"
+                    )))
+                }
+            }
+        }
+        p.validate().map_err(value_error)?;
+        return Ok(PyHand { model: Arc::new(parallel_jaw(&p)) });
+    }
+    if !params.is_empty() {
+        return Err(value_error(format!("hand {name:?} takes no parameters")));
+    }
+    primgrasp_core::hand::builtin(name)
+        .map(|m| PyHand { model: Arc::new(m) })
+        .ok_or_else(|| value_error(format!("no built-in hand {name:?}; expected one of {}", primgrasp_core::hand::BUILTIN_HANDS.join(", "))))
+}
+
+/// Compile a hand spec (`docs/hand-spec.md`) given as JSON text. Errors name the field.
+#[pyfunction]
+fn compile_hand(spec_json: &str) -> PyResult<PyHand> {
+    let spec = HandSpec::from_json(spec_json).map_err(|e| value_error(e.to_string()))?;
+    let model = spec.compile().map_err(|e| value_error(e.to_string()))?;
+    Ok(PyHand { model: Arc::new(model) })
 }
 
 fn vertices_from(a: &PyReadonlyArray2<f64>, what: &str) -> PyResult<Vec<Pt3>> {
@@ -271,7 +465,7 @@ fn vertices_from(a: &PyReadonlyArray2<f64>, what: &str) -> PyResult<Vec<Pt3>> {
 /// (each with its start, outcome, back-off steps and grasp), `ranking` (indices of the
 /// force-closure candidates, best first) and `summary`.
 #[pyfunction]
-#[pyo3(signature = (vertices, triangles, primitives, material, mass, cog, *, density="default", overrides=vec![], threads=0, friction_edges=8, link_materials=vec![], friction_pairs=vec![], object_pose=None, obstacles=vec![], arm=None, quality="epsilon_l1", progress=None))]
+#[pyo3(signature = (vertices, triangles, primitives, material, mass, cog, *, density="default", overrides=vec![], threads=0, friction_edges=8, link_materials=vec![], friction_pairs=vec![], object_pose=None, obstacles=vec![], arm=None, quality="epsilon_l1", progress=None, hand=None))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -292,6 +486,7 @@ fn plan<'py>(
     arm: Option<(String, [f64; 3], [f64; 4])>,
     quality: &str,
     progress: Option<Py<PyAny>>,
+    hand: Option<PyRef<'py, PyHand>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let measure = quality_bindings::measure_from(quality, "quality")?;
     let verts = vertices_from(&vertices, "vertices")?;
@@ -310,7 +505,7 @@ fn plan<'py>(
         friction.set(&a, &b, mu);
     }
     let workcell = build_workcell(object_pose, obstacles, arm)?;
-    let scene = Arc::new(Scene { hand: build_hand(link_materials)?, object, friction, workcell });
+    let scene = Arc::new(Scene { hand: build_hand(hand.as_deref(), link_materials)?, object, friction, workcell });
     let options = PlanOptions { density: density_from(density)?, sampling_overrides: overrides_from(overrides), threads, friction_edges, measure, ..Default::default() };
     let total = core_plan::candidates(&scene, &options).map_err(|e| value_error(e.to_string()))?.len();
     let counter = Arc::new(AtomicUsize::new(0));
@@ -379,40 +574,6 @@ fn automatic_sampling<'py>(py: Python<'py>, primitive: PrimitiveArg, density: &s
     Ok(d)
 }
 
-/// The Barrett hand's geometry: for each link, its convex pieces as vertex lists (link frame, m),
-/// plus the joint names and the preshape spreads.
-#[pyfunction]
-fn hand_geometry(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    let hand = barrett_bh8();
-    let links = PyDict::new(py);
-    for (id, _) in hand.link_poses(&hand.open_state(0.0)) {
-        let l = hand.link(id);
-        let pieces = PyList::empty(py);
-        for p in &l.pieces {
-            pieces.append(p.vertices.iter().map(|v| v3(&v.coords)).collect::<Vec<_>>())?;
-        }
-        links.set_item(&l.name, pieces)?;
-    }
-    let d = PyDict::new(py);
-    d.set_item("name", &hand.name)?;
-    d.set_item("links", links)?;
-    d.set_item("joints", hand.joint_values(&hand.open_state(0.0)).into_iter().map(|(n, _)| n).collect::<Vec<_>>())?;
-    Ok(d)
-}
-
-/// Link poses of the Barrett hand at palm pose (`position`, `wxyz`) and `joints`
-/// (name -> rad; missing joints are 0).
-#[pyfunction]
-fn hand_link_poses<'py>(py: Python<'py>, position: [f64; 3], wxyz: [f64; 4], joints: std::collections::HashMap<String, f64>) -> PyResult<Bound<'py, PyDict>> {
-    let hand = barrett_bh8();
-    let mut st = hand.open_state(joints.get("spread").copied().unwrap_or(0.0));
-    for (f, finger) in hand.fingers.iter().enumerate() {
-        st.proximal[f] = joints.get(&format!("{}.proximal", finger.name)).copied().unwrap_or(0.0);
-        st.distal[f] = joints.get(&format!("{}.distal", finger.name)).copied().unwrap_or(0.0);
-    }
-    link_poses_dict(py, &hand, &pose_from_wxyz(position, wxyz), &st)
-}
-
 fn builtin_arm(name: &str, position: [f64; 3], wxyz: [f64; 4]) -> PyResult<primgrasp_core::arm::SerialArm> {
     match name {
         "puma560" => Ok(primgrasp_core::arm::puma560(pose_from_wxyz(position, wxyz))),
@@ -470,8 +631,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(generate_candidates, m)?)?;
     m.add_function(wrap_pyfunction!(automatic_sampling, m)?)?;
-    m.add_function(wrap_pyfunction!(hand_geometry, m)?)?;
-    m.add_function(wrap_pyfunction!(hand_link_poses, m)?)?;
+    m.add_class::<PyHand>()?;
+    m.add_function(wrap_pyfunction!(builtin_hand, m)?)?;
+    m.add_function(wrap_pyfunction!(compile_hand, m)?)?;
+    m.add("BUILTIN_HANDS", primgrasp_core::hand::BUILTIN_HANDS.to_vec())?;
     m.add_function(wrap_pyfunction!(arm_palm_pose, m)?)?;
     m.add_function(wrap_pyfunction!(arm_links, m)?)?;
     m.add_function(wrap_pyfunction!(arm_inverse, m)?)?;

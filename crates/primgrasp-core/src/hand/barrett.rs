@@ -25,13 +25,18 @@
 
 use nalgebra::{Isometry3, Vector3};
 
+use crate::hand::joint::{Joint, JointMotion};
 use crate::hand::link::{ConvexPiece, Link};
-use crate::hand::model::{Finger, Hand};
-use crate::kinematics::{Dh, RevoluteJoint};
+use crate::hand::model::{Dof, HandModel, HandState};
+use crate::hand::preshape::Preshape;
+use crate::kinematics::Dh;
 use crate::math::{deg, mm, Pose, Pt3};
 
 /// The default link material (the paper: "the links of the Barrett hand are plastic").
 pub const DEFAULT_MATERIAL: &str = "plastic";
+
+/// The name of the built-in Barrett hand.
+pub const NAME: &str = "barrett_bh8";
 
 fn box_mm(min: [f64; 3], max: [f64; 3]) -> ConvexPiece {
     ConvexPiece::aabb(min.map(mm), max.map(mm))
@@ -85,29 +90,20 @@ fn distal(name: &str) -> Link {
     link(format!("{name}.distal"), pieces)
 }
 
-fn flexion_joints() -> (RevoluteJoint, RevoluteJoint) {
-    let proximal = RevoluteJoint { dh: Dh { theta0: deg(5.0), d: 0.0, a: mm(70.0), alpha: 0.0 }, lower: 0.0, upper: deg(144.0) };
-    let distal = RevoluteJoint { dh: Dh { theta0: deg(40.0), d: 0.0, a: mm(55.0), alpha: 0.0 }, lower: 0.0, upper: deg(48.0) };
-    (proximal, distal)
-}
-
-fn spreading_finger(name: &str, base: Pose, alpha: f64) -> Finger {
-    let (proximal_joint, distal_joint) = flexion_joints();
-    let spread = RevoluteJoint { dh: Dh { theta0: deg(90.0), d: 0.0, a: mm(50.0), alpha }, lower: 0.0, upper: deg(180.0) };
-    Finger {
-        name: name.to_owned(),
-        base,
-        spread: Some((spread, knuckle(name))),
-        proximal: proximal_joint,
-        proximal_link: proximal(name),
-        distal: distal_joint,
-        distal_link: distal(name),
-        distal_ratio: 1.0 / 3.0,
-    }
+/// A DH joint of the hand.
+#[allow(clippy::too_many_arguments)]
+fn dh_joint(name: String, parent: usize, child: usize, origin: Option<Pose>, dh: Dh, upper_deg: f64, dof: usize, scale: f64, breakaway: bool) -> Joint {
+    Joint { name, parent, child, origin, motion: JointMotion::Dh(dh), lower: 0.0, upper: deg(upper_deg), dof: Some(dof), scale, offset: 0.0, breakaway }
 }
 
 /// The Barrett BH8 hand with every link in [`DEFAULT_MATERIAL`].
-pub fn barrett_bh8() -> Hand {
+///
+/// Links, in this order: `palm`, `finger1.knuckle`, `finger2.knuckle`, `finger1.proximal`,
+/// `finger2.proximal`, `thumb.proximal`, `finger1.distal`, `finger2.distal`, `thumb.distal`.
+/// DOFs: `spread` (shared by both spread joints; it does not move while closing) and one
+/// flexion DOF per finger (`finger1`, `finger2`, `thumb`), which drives the proximal joint
+/// (`q`) and the breakaway distal joint (`q / 3`).
+pub fn barrett_bh8() -> HandModel {
     let y = Vector3::y_axis();
     let z = Vector3::z_axis();
     let f1_base = Isometry3::translation(mm(25.0), 0.0, mm(-1.0)) * Isometry3::rotation(y.into_inner() * deg(180.0));
@@ -115,39 +111,68 @@ pub fn barrett_bh8() -> Hand {
     let thumb_base = Isometry3::translation(0.0, mm(-50.0), mm(-1.0))
         * Isometry3::rotation(y.into_inner() * deg(-90.0))
         * Isometry3::rotation(z.into_inner() * deg(-90.0));
-    let (proximal_joint, distal_joint) = flexion_joints();
-    let thumb = Finger {
-        name: "thumb".to_owned(),
-        base: thumb_base,
-        spread: None,
-        proximal: proximal_joint,
-        proximal_link: proximal("thumb"),
-        distal: distal_joint,
-        distal_link: distal("thumb"),
-        distal_ratio: 1.0 / 3.0,
+    let links = vec![
+        palm(),
+        knuckle("finger1"),
+        knuckle("finger2"),
+        proximal("finger1"),
+        proximal("finger2"),
+        proximal("thumb"),
+        distal("finger1"),
+        distal("finger2"),
+        distal("thumb"),
+    ];
+    let spread = |alpha: f64| Dh { theta0: deg(90.0), d: 0.0, a: mm(50.0), alpha };
+    let prox = Dh { theta0: deg(5.0), d: 0.0, a: mm(70.0), alpha: 0.0 };
+    let dist = Dh { theta0: deg(40.0), d: 0.0, a: mm(55.0), alpha: 0.0 };
+    let third = 1.0 / 3.0;
+    let joints = vec![
+        dh_joint("finger1.spread".into(), 0, 1, Some(f1_base), spread(deg(-90.0)), 180.0, 0, 1.0, false),
+        dh_joint("finger2.spread".into(), 0, 2, Some(f2_base), spread(deg(90.0)), 180.0, 0, 1.0, false),
+        dh_joint("finger1.proximal".into(), 1, 3, None, prox, 144.0, 1, 1.0, false),
+        dh_joint("finger2.proximal".into(), 2, 4, None, prox, 144.0, 2, 1.0, false),
+        dh_joint("thumb.proximal".into(), 0, 5, Some(thumb_base), prox, 144.0, 3, 1.0, false),
+        dh_joint("finger1.distal".into(), 3, 6, None, dist, 48.0, 1, third, true),
+        dh_joint("finger2.distal".into(), 4, 7, None, dist, 48.0, 2, third, true),
+        dh_joint("thumb.distal".into(), 5, 8, None, dist, 48.0, 3, third, true),
+    ];
+    let dofs = vec![
+        Dof { name: "spread".into(), close_speed: 0.0 },
+        Dof { name: "finger1".into(), close_speed: 1.0 },
+        Dof { name: "finger2".into(), close_speed: 1.0 },
+        Dof { name: "thumb".into(), close_speed: 1.0 },
+    ];
+    let preshape = |p: Preshape| {
+        let s = p.spread();
+        Some(HandState { q: joints.iter().map(|j| if j.dof == Some(0) { s } else { 0.0 }).collect() })
     };
-    Hand {
-        name: "barrett_bh8".to_owned(),
-        palm: palm(),
-        fingers: vec![spreading_finger("finger1", f1_base, deg(-90.0)), spreading_finger("finger2", f2_base, deg(90.0)), thumb],
-    }
+    let preshapes = Preshape::ALL.map(preshape);
+    HandModel::from_parts(NAME.to_owned(), format!("builtin:{NAME}"), links, joints, dofs, None, preshapes, Vec::new())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::hand::model::HandState;
-    use crate::hand::preshape::Preshape;
+    use crate::hand::model::LinkId;
 
-    fn tip(hand: &Hand, f: usize, state: &HandState) -> Vector3<f64> {
-        hand.finger_frames(f, state).distal.translation.vector / 1e-3
+    /// Fingertip of finger `f` (0, 1: fingers 1 and 2; 2: thumb) in mm.
+    fn tip(hand: &HandModel, f: usize, state: &HandState) -> Vector3<f64> {
+        hand.link_poses(state)[6 + f].1.translation.vector / 1e-3
+    }
+
+    fn open(hand: &HandModel, spread: f64) -> HandState {
+        let mut s = hand.open_state(Preshape::Cylindrical).clone();
+        s.q[0] = spread;
+        s.q[1] = spread;
+        s
     }
 
     #[test]
     fn fingertips_at_rest_match_graspit() {
-        // graspit-facts.md section 1: (+-25, 158.6, 44.0) and the thumb at (0, -158.6, 44.0) mm.
+        // graspit-facts.md section 1 (docs/barrett.md): (+-25, 158.6, 44.0) and the thumb at
+        // (0, -158.6, 44.0) mm.
         let hand = barrett_bh8();
-        let s = hand.open_state(0.0);
+        let s = open(&hand, 0.0);
         let expect = [Vector3::new(25.0, 158.6, 44.0), Vector3::new(-25.0, 158.6, 44.0), Vector3::new(0.0, -158.6, 44.0)];
         for (f, e) in expect.iter().enumerate() {
             let t = tip(&hand, f, &s);
@@ -161,9 +186,9 @@ mod tests {
         // reach = 50 + 70 cos(q + 5) + 55 cos(q + 5 + d + 40), height = -1 + 70 sin(..) + 55 sin(..).
         let hand = barrett_bh8();
         for &(q, d) in &[(0.3, 0.1), (1.2, 0.4), (2.0, 0.8)] {
-            let mut s = hand.open_state(0.0);
-            s.proximal[1] = q;
-            s.distal[1] = d;
+            let mut s = open(&hand, 0.0);
+            s.q[3] = q;
+            s.q[6] = d;
             let t = tip(&hand, 1, &s);
             let a1 = q + deg(5.0);
             let a2 = a1 + d + deg(40.0);
@@ -176,12 +201,12 @@ mod tests {
     #[test]
     fn spherical_preshape_spaces_the_fingers_120_degrees_apart() {
         let hand = barrett_bh8();
-        let s = hand.open_state(Preshape::Spherical.spread());
+        let s = hand.open_state(Preshape::Spherical).clone();
+        let poses = hand.link_poses_opt(&s);
         let dirs: Vec<f64> = (0..3)
             .map(|f| {
-                let fr = hand.finger_frames(f, &s);
-                let k = fr.before_proximal.translation.vector;
-                let t = fr.distal.translation.vector;
+                let k = hand.joint_frame(2 + f, &poses).translation.vector;
+                let t = poses[6 + f].expect("moved").translation.vector;
                 let d = t - k;
                 d.y.atan2(d.x).to_degrees()
             })
@@ -197,7 +222,7 @@ mod tests {
     #[test]
     fn spread_moves_fingers_1_and_2_symmetrically() {
         let hand = barrett_bh8();
-        let s = hand.open_state(deg(37.0));
+        let s = open(&hand, deg(37.0));
         let t1 = tip(&hand, 0, &s);
         let t2 = tip(&hand, 1, &s);
         assert!((t1.x + t2.x).abs() < 1e-9 && (t1.y - t2.y).abs() < 1e-9 && (t1.z - t2.z).abs() < 1e-9);
@@ -206,16 +231,25 @@ mod tests {
     #[test]
     fn closing_moves_the_fingertips_toward_the_approach_direction() {
         let hand = barrett_bh8();
-        let open = hand.open_state(0.0);
+        let open = open(&hand, 0.0);
         let mut closed = open.clone();
         for f in 0..3 {
-            closed.proximal[f] = deg(60.0);
-            closed.distal[f] = deg(20.0);
+            closed.q[2 + f] = deg(60.0);
+            closed.q[5 + f] = deg(20.0);
         }
         for f in 0..3 {
             assert!(tip(&hand, f, &closed).z > tip(&hand, f, &open).z + 40.0);
             assert!(tip(&hand, f, &closed).y.abs() < tip(&hand, f, &open).y.abs());
         }
+    }
+
+    #[test]
+    fn distal_follows_a_third_of_the_flexion_dof() {
+        let hand = barrett_bh8();
+        let s = hand.state_from_dofs(&[0.0, deg(90.0), deg(30.0), deg(144.0)]);
+        // Joints: 0, 1 spreads; 2, 3, 4 proximals; 5, 6, 7 distals (fingers 1, 2, thumb).
+        assert!((s.q[2] - deg(90.0)).abs() < 1e-15 && (s.q[5] - deg(30.0)).abs() < 1e-15);
+        assert!((s.q[7] - deg(48.0)).abs() < 1e-15 && (s.q[3] - deg(30.0)).abs() < 1e-15);
     }
 
     #[test]
@@ -230,18 +264,18 @@ mod tests {
             }
             (hi - lo) / 1e-3
         };
-        // The facts sheet's sizes (mm, graspit-facts.md section 1), rounded there to 0.1 mm; our
-        // boxes may differ from them by up to 0.15 mm (the rounding plus 0.1 mm of our own).
+        // The facts sheet's sizes (mm, docs/barrett.md), rounded there to 0.1 mm; our boxes may
+        // differ from them by up to 0.15 mm (the rounding plus 0.1 mm of our own).
         let close = |got: Vector3<f64>, want: [f64; 3]| (0..3).all(|i| (got[i] - want[i]).abs() <= 0.15);
-        let p = size(&hand.palm);
+        let p = size(hand.link(LinkId(0)));
         assert!(close(p, [89.0, 108.9, 95.7]), "{p:?}");
         // The knuckle's box leaves out the part of GraspIt's knuckle below x = -30 mm, which
         // lies inside the palm block (module docs): the sheet's 47.3 x 24.8 across, 44.4 along.
-        let l1 = size(&hand.fingers[0].spread.as_ref().expect("finger 1 spreads").1);
+        let l1 = size(hand.link(LinkId(1)));
         assert!(close(l1, [44.4, 47.3, 24.8]), "{l1:?}");
-        let l2 = size(&hand.fingers[0].proximal_link);
+        let l2 = size(hand.link(LinkId(3)));
         assert!(close(l2, [91.8, 26.7, 18.9]), "{l2:?}");
-        let l3 = size(&hand.fingers[0].distal_link);
+        let l3 = size(hand.link(LinkId(6)));
         assert!(close(l3, [67.5, 19.9, 23.0]), "{l3:?}");
     }
 }

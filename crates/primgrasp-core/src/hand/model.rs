@@ -1,184 +1,222 @@
-//! A multi-fingered hand: a palm, fingers as short serial chains, and the joint state.
+//! A hand as data: a tree of links joined by joints, the DOFs that drive the joints, and the
+//! grasp profile that tells the generation rules where the palm, the approach and the thumb are.
 //!
-//! Each finger is an optional spread joint carrying a knuckle link, then a proximal flexion
-//! joint and a distal flexion joint, each carrying a link. The distal joint is coupled to the
-//! proximal one, `distal = ratio * proximal` while both move; the breakaway clutch lets the
-//! distal keep closing alone once the proximal link is stopped. All fingers with a spread joint
-//! share one spread value (the Barrett's synchronous spread).
+//! Frames: the *palm frame* is the candidate frame of the rules (`docs/grasp-profile.md`):
+//! approach along +z, thumb along -y. Every pose here is in the palm frame; `root_in_palm` places
+//! the root link in it (the profile's `palm_link`, `palm_offset`, `approach` and `thumb`).
 //!
-//! Frames: everything here is in the palm frame; the approach direction is palm +z.
+//! The model is immutable during a plan; a [`HandState`] holds the joint values of one candidate.
 
+use crate::hand::joint::Joint;
 use crate::hand::link::Link;
-use crate::kinematics::RevoluteJoint;
+use crate::hand::preshape::Preshape;
 use crate::math::Pose;
 
-/// One finger of a hand.
-#[derive(Clone, Debug)]
-pub struct Finger {
-    /// Name, e.g. `finger1` or `thumb`.
+/// Which link of the hand: an index into [`HandModel::links`]. Ordered by index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct LinkId(pub usize);
+
+/// A degree of freedom: a name and its closing speed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dof {
+    /// The name used in files and results.
     pub name: String,
-    /// Palm frame to the finger's base frame.
-    pub base: Pose,
-    /// The spread joint and the knuckle link it carries, if the finger spreads.
-    pub spread: Option<(RevoluteJoint, Link)>,
-    /// The proximal flexion joint.
-    pub proximal: RevoluteJoint,
-    /// The link the proximal joint carries.
-    pub proximal_link: Link,
-    /// The distal flexion joint.
-    pub distal: RevoluteJoint,
-    /// The link the distal joint carries (ends at the fingertip, the origin of its frame).
-    pub distal_link: Link,
-    /// Coupling while both flexion joints move: distal = ratio * proximal.
-    pub distal_ratio: f64,
+    /// Closing direction and relative speed (0: the DOF does not move while closing).
+    pub close_speed: f64,
+}
+
+/// The joint values of a hand, one per joint in [`HandModel::joints`] order (0 for fixed
+/// joints; rad or m).
+#[derive(Clone, Debug, PartialEq)]
+pub struct HandState {
+    /// Joint values.
+    pub q: Vec<f64>,
 }
 
 /// A hand model: immutable during a plan.
 #[derive(Clone, Debug)]
-pub struct Hand {
+pub struct HandModel {
     /// Name of the model.
     pub name: String,
-    /// The palm link (palm frame = link frame).
-    pub palm: Link,
-    /// The fingers.
-    pub fingers: Vec<Finger>,
+    /// Where it came from: `builtin:NAME` or a file path.
+    pub source: String,
+    /// The links; `links[0]` is the root, and a joint's parent precedes its child.
+    pub links: Vec<Link>,
+    /// The joints, parents before children (`joints[i]` is the only joint whose child is
+    /// `joints[i].child`).
+    pub joints: Vec<Joint>,
+    /// The DOFs.
+    pub dofs: Vec<Dof>,
+    /// The root link's pose in the palm frame (`None`: the identity).
+    pub root_in_palm: Option<Pose>,
+    /// The open state of each preshape the hand has, in [`Preshape::ALL`] order.
+    pub preshapes: [Option<HandState>; 4],
+    /// Link pairs that never collide with each other (sorted `(low, high)` indices).
+    pub exclude: Vec<(usize, usize)>,
+    /// Start distance from the primitive's surface (m), replacing the rules' default.
+    pub standoff: Option<f64>,
+    /// Palm frame on the arm's flange (`None`: the identity).
+    pub mount: Option<Pose>,
+    /// The joint whose child is each link (`None` for the root), derived at construction.
+    parent_joint: Vec<Option<usize>>,
 }
 
-/// The joint values of a hand (radians).
-#[derive(Clone, Debug, PartialEq)]
-pub struct HandState {
-    /// The shared spread value.
-    pub spread: f64,
-    /// Proximal joint value per finger.
-    pub proximal: Vec<f64>,
-    /// Distal joint value per finger.
-    pub distal: Vec<f64>,
-}
-
-/// The frames of one finger at a state, in the palm frame.
-#[derive(Clone, Copy, Debug)]
-pub struct FingerFrames {
-    /// The knuckle link frame (frame after the spread joint), when the finger spreads.
-    pub knuckle: Option<Pose>,
-    /// The frame whose z axis is the proximal joint axis.
-    pub before_proximal: Pose,
-    /// The proximal link frame (its z axis is the distal joint axis).
-    pub proximal: Pose,
-    /// The distal link frame (its origin is the fingertip).
-    pub distal: Pose,
-}
-
-/// Which link of the hand: the palm, or a segment of a finger.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum LinkId {
-    /// The palm.
-    Palm,
-    /// The knuckle link of finger `f` (moved only by the spread).
-    Knuckle(usize),
-    /// The proximal link of finger `f`.
-    Proximal(usize),
-    /// The distal link of finger `f`.
-    Distal(usize),
-}
-
-impl Hand {
-    /// The open state at a spread value: all flexions at 0.
-    pub fn open_state(&self, spread: f64) -> HandState {
-        let n = self.fingers.len();
-        HandState { spread, proximal: vec![0.0; n], distal: vec![0.0; n] }
-    }
-
-    /// Forward kinematics of finger `f` at `state`, in the palm frame.
-    pub fn finger_frames(&self, f: usize, state: &HandState) -> FingerFrames {
-        let finger = &self.fingers[f];
-        let (knuckle, before_proximal) = match &finger.spread {
-            Some((joint, _)) => {
-                let k = finger.base * joint.dh.transform(state.spread);
-                (Some(k), k)
-            }
-            None => (None, finger.base),
-        };
-        let proximal = before_proximal * finger.proximal.dh.transform(state.proximal[f]);
-        let distal = proximal * finger.distal.dh.transform(state.distal[f]);
-        FingerFrames { knuckle, before_proximal, proximal, distal }
-    }
-
-    /// The link with id `id`.
-    pub fn link(&self, id: LinkId) -> &Link {
-        match id {
-            LinkId::Palm => &self.palm,
-            LinkId::Knuckle(f) => &self.fingers[f].spread.as_ref().expect("finger has no knuckle").1,
-            LinkId::Proximal(f) => &self.fingers[f].proximal_link,
-            LinkId::Distal(f) => &self.fingers[f].distal_link,
+impl HandModel {
+    /// A model from its parts; `parent_joint` is derived here. The caller (the built-in hands,
+    /// the spec compiler) has checked the tree.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn from_parts(
+        name: String,
+        source: String,
+        links: Vec<Link>,
+        joints: Vec<Joint>,
+        dofs: Vec<Dof>,
+        root_in_palm: Option<Pose>,
+        preshapes: [Option<HandState>; 4],
+        exclude: Vec<(usize, usize)>,
+    ) -> Self {
+        let mut parent_joint = vec![None; links.len()];
+        for (j, joint) in joints.iter().enumerate() {
+            parent_joint[joint.child] = Some(j);
         }
+        Self { name, source, links, joints, dofs, root_in_palm, preshapes, exclude, standoff: None, mount: None, parent_joint }
     }
 
-    /// Every link with its pose in the palm frame at `state`, palm first, then finger by finger
-    /// (knuckle, proximal, distal).
+    /// The joint whose child is link `link` (`None` for the root).
+    pub fn parent_joint(&self, link: usize) -> Option<usize> {
+        self.parent_joint[link]
+    }
+
+    /// The moving joints between the root and `link`, root first.
+    pub fn ancestor_joints(&self, link: usize) -> Vec<usize> {
+        let mut out = Vec::new();
+        let mut l = link;
+        while let Some(j) = self.parent_joint[l] {
+            if self.joints[j].moves() {
+                out.push(j);
+            }
+            l = self.joints[j].parent;
+        }
+        out.reverse();
+        out
+    }
+
+    /// True when joint `a` lies between the root and joint `b`'s child (`a == b` included).
+    pub fn is_ancestor_joint(&self, a: usize, b: usize) -> bool {
+        let mut l = self.joints[b].child;
+        while let Some(j) = self.parent_joint[l] {
+            if j == a {
+                return true;
+            }
+            l = self.joints[j].parent;
+        }
+        false
+    }
+
+    /// The state with every joint at its DOF value `dof_values[dof]`, clamped into its limits.
+    pub fn state_from_dofs(&self, dof_values: &[f64]) -> HandState {
+        HandState { q: self.joints.iter().map(|j| j.dof.map_or(0.0, |d| j.value_for_dof(dof_values[d]))).collect() }
+    }
+
+    /// The open state of `preshape`, or of the first preshape the hand has in the fallback order
+    /// ([`Preshape::fallback_order`]). Every hand has at least one.
+    pub fn open_state(&self, preshape: Preshape) -> &HandState {
+        self.preshape_used(preshape).map(|p| self.preshapes[p.index()].as_ref().expect("checked")).expect("a hand has a preshape")
+    }
+
+    /// The preshape a rule asking for `preshape` gets: itself when the hand has it, else the
+    /// first in the fallback order that it has.
+    pub fn preshape_used(&self, preshape: Preshape) -> Option<Preshape> {
+        std::iter::once(preshape).chain(Preshape::fallback_order()).find(|p| self.preshapes[p.index()].is_some())
+    }
+
+    /// Every link's pose in the palm frame at `state` (`None`: the identity), in link order.
+    pub fn link_poses_opt(&self, state: &HandState) -> Vec<Option<Pose>> {
+        let mut poses: Vec<Option<Pose>> = vec![None; self.links.len()];
+        poses[0] = self.root_in_palm;
+        for (j, joint) in self.joints.iter().enumerate() {
+            // Identity parts are skipped, so that a chain composes exactly as written.
+            let frame = match (poses[joint.parent], joint.origin) {
+                (None, None) => None,
+                (Some(p), None) => Some(p),
+                (None, Some(o)) => Some(o),
+                (Some(p), Some(o)) => Some(p * o),
+            };
+            let m = match joint.motion {
+                crate::hand::joint::JointMotion::Fixed => None,
+                _ => Some(joint.motion_transform(state.q[j])),
+            };
+            poses[joint.child] = match (frame, m) {
+                (None, None) => None,
+                (Some(f), None) => Some(f),
+                (None, Some(m)) => Some(m),
+                (Some(f), Some(m)) => Some(f * m),
+            };
+        }
+        poses
+    }
+
+    /// Every link with its pose in the palm frame at `state`, in link order.
     pub fn link_poses(&self, state: &HandState) -> Vec<(LinkId, Pose)> {
-        let mut out = vec![(LinkId::Palm, Pose::identity())];
-        for f in 0..self.fingers.len() {
-            let fr = self.finger_frames(f, state);
-            if let Some(k) = fr.knuckle {
-                out.push((LinkId::Knuckle(f), k));
-            }
-            out.push((LinkId::Proximal(f), fr.proximal));
-            out.push((LinkId::Distal(f), fr.distal));
-        }
-        out
+        self.link_poses_opt(state).into_iter().enumerate().map(|(i, p)| (LinkId(i), p.unwrap_or_else(Pose::identity))).collect()
     }
 
-    /// Joint names and values at `state`, in a fixed order: `spread`, then per finger
-    /// `<finger>.proximal`, `<finger>.distal`.
-    pub fn joint_values(&self, state: &HandState) -> Vec<(String, f64)> {
-        let mut out = vec![("spread".to_owned(), state.spread)];
-        for (f, finger) in self.fingers.iter().enumerate() {
-            out.push((format!("{}.proximal", finger.name), state.proximal[f]));
-            out.push((format!("{}.distal", finger.name), state.distal[f]));
+    /// The joint frame of joint `j` (the frame its axis is expressed in) in the palm frame, from
+    /// the link poses of [`HandModel::link_poses_opt`].
+    pub fn joint_frame(&self, j: usize, poses: &[Option<Pose>]) -> Pose {
+        let joint = &self.joints[j];
+        match (poses[joint.parent], joint.origin) {
+            (None, None) => Pose::identity(),
+            (Some(p), None) => p,
+            (None, Some(o)) => o,
+            (Some(p), Some(o)) => p * o,
         }
-        out
+    }
+
+    /// The link `id`.
+    pub fn link(&self, id: LinkId) -> &Link {
+        &self.links[id.0]
     }
 
     /// The link name for `id`.
     pub fn link_name(&self, id: LinkId) -> &str {
-        &self.link(id).name
+        &self.links[id.0].name
     }
 
-    /// Set the material of every link (palm included).
+    /// Joint names and values at `state`, in joint order, moving joints only.
+    pub fn joint_values(&self, state: &HandState) -> Vec<(String, f64)> {
+        self.joints.iter().zip(&state.q).filter(|(j, _)| j.moves()).map(|(j, &q)| (j.name.clone(), q)).collect()
+    }
+
+    /// The state whose joints take the values named in `values` (others: `base`'s values).
+    pub fn state_with(&self, base: &HandState, values: &std::collections::HashMap<String, f64>) -> HandState {
+        HandState { q: self.joints.iter().zip(&base.q).map(|(j, &q)| values.get(&j.name).map_or(q, |&v| j.clamp(v))).collect() }
+    }
+
+    /// Set the material of every link.
     pub fn set_material(&mut self, material: &str) {
-        self.palm.material = material.to_owned();
-        for f in &mut self.fingers {
-            if let Some((_, k)) = &mut f.spread {
-                k.material = material.to_owned();
-            }
-            f.proximal_link.material = material.to_owned();
-            f.distal_link.material = material.to_owned();
+        for l in &mut self.links {
+            l.material = material.to_owned();
         }
     }
 
     /// Mutable access to the link called `name`, if any.
     pub fn link_by_name_mut(&mut self, name: &str) -> Option<&mut Link> {
-        if self.palm.name == name {
-            return Some(&mut self.palm);
-        }
-        for f in &mut self.fingers {
-            if let Some((_, k)) = &mut f.spread {
-                if k.name == name {
-                    return Some(k);
-                }
-            }
-            if f.proximal_link.name == name {
-                return Some(&mut f.proximal_link);
-            }
-            if f.distal_link.name == name {
-                return Some(&mut f.distal_link);
-            }
-        }
-        None
+        self.links.iter_mut().find(|l| l.name == name)
     }
 
-    /// The names of all links, in [`Hand::link_poses`] order.
+    /// The names of all links, in link order.
     pub fn link_names(&self) -> Vec<String> {
-        self.link_poses(&self.open_state(0.0)).into_iter().map(|(id, _)| self.link_name(id).to_owned()).collect()
+        self.links.iter().map(|l| l.name.clone()).collect()
+    }
+
+    /// True when links `a` and `b` never collide with each other: the same link, joined by a
+    /// joint, or excluded by the hand's file.
+    pub fn pair_excluded(&self, a: usize, b: usize) -> bool {
+        let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+        lo == hi
+            || self.parent_joint[hi].is_some_and(|j| self.joints[j].parent == lo)
+            || self.parent_joint[lo].is_some_and(|j| self.joints[j].parent == hi)
+            || self.exclude.binary_search(&(lo, hi)).is_ok()
     }
 }

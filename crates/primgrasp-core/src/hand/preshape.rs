@@ -1,11 +1,14 @@
-//! Grasp preshapes of the Barrett hand (paper section 3, figure 2).
+//! The four grasp preshapes of the paper (section 3, figure 2), as the generation rules ask for
+//! them. What a preshape is for a given hand (its joint values) is that hand's data
+//! ([`crate::hand::HandModel::preshapes`]); the Barrett's spreads are given here.
 //!
-//! A preshape fixes the spread angle; all flexions start at 0 (fingers open).
+//! A rule that asks for a preshape the hand lacks gets the first the hand has in
+//! [`Preshape::fallback_order`].
 
 use crate::math::deg;
 
-/// One of the four Barrett preshapes of the paper. Only `Spherical` and `Cylindrical` are used
-/// by the generation rules.
+/// One of the four preshapes of the paper. Only `Spherical` and `Cylindrical` are used by the
+/// generation rules.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Preshape {
     /// Spread 60 deg: the three fingers 120 deg apart (GraspIt "circle").
@@ -22,7 +25,23 @@ impl Preshape {
     /// All preshapes, in the paper's order.
     pub const ALL: [Preshape; 4] = [Self::Spherical, Self::Cylindrical, Self::PrecisionTip, Self::Hook];
 
-    /// The spread angle in radians.
+    /// The position of this preshape in [`Preshape::ALL`].
+    pub fn index(self) -> usize {
+        match self {
+            Self::Spherical => 0,
+            Self::Cylindrical => 1,
+            Self::PrecisionTip => 2,
+            Self::Hook => 3,
+        }
+    }
+
+    /// The order in which a missing preshape is replaced: cylindrical, spherical, precision,
+    /// hook.
+    pub fn fallback_order() -> [Preshape; 4] {
+        [Self::Cylindrical, Self::Spherical, Self::PrecisionTip, Self::Hook]
+    }
+
+    /// The Barrett BH8's spread angle for this preshape, in radians.
     pub fn spread(self) -> f64 {
         match self {
             Self::Spherical => deg(60.0),
@@ -42,8 +61,12 @@ impl Preshape {
         }
     }
 
-    /// Parse a name written by [`Preshape::name`].
+    /// Parse a name written by [`Preshape::name`]; `precision` (the grasp profile's key) is
+    /// `precision_tip`.
     pub fn from_name(name: &str) -> Option<Self> {
+        if name == "precision" {
+            return Some(Self::PrecisionTip);
+        }
         Self::ALL.into_iter().find(|p| p.name() == name)
     }
 }

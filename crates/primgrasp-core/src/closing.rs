@@ -1,0 +1,632 @@
+//! Closing the hand: one rule for every hand (paper section 5, "the fingers close until they
+//! contact the object").
+//!
+//! **The rule.** Each DOF with a closing speed moves its joints in the closing direction,
+//! `dq_j = scale_j * speed_dof * ds`. When a link touches a body (comes within `gap`, 0.1 mm),
+//! every joint between the palm and that link stops; the joints past it keep going, up to their
+//! limits. A joint coupled to a DOF without `breakaway` also stops when a joint of the same DOF
+//! before it in its chain has stopped (a rigid coupling); a `breakaway` joint keeps going (the
+//! Barrett's clutch: a proximal contact stops the proximal joint and lets the distal curl on; a
+//! distal contact stops the finger). A joint at its limit stops. The object is static and the
+//! wrist compliant, so a DOF shared by several chains (a parallel jaw's mimic) stops chain by
+//! chain, which is how a parallel-jaw gripper centres on an object.
+//!
+//! **Motion groups.** The moving joints fall into groups: two moving joints are in one group
+//! when one lies between the palm and the other. A group is one chain's share of the motion (a
+//! Barrett finger, an Allegro finger, one jaw) and advances by its own parameter `s`, scaled so
+//! that its first joint (the *lead*) moves at unit speed: `dq_j = r_j ds` with
+//! `r_j = scale_j speed_j / |scale_lead speed_lead|`. Groups never share a link, so each closes
+//! exactly as it would alone, unless its links come near another group's (below).
+//!
+//! **Safe steps (conservative advancement).** A link `L` moved by the group's joints `J(L)` moves
+//! no point further than `B_L ds`, with
+//!
+//! ```text
+//! B_L = sum over j in J(L) of |r_j| * rho_j(L),
+//! rho_j(L) = max over L's vertices of their distance from j's axis (revolute), 1 (prismatic),
+//! ```
+//!
+//! (for `L`'s own joint `rho` is a constant of the link; for the joints before it, it is taken
+//! at the current state). With `d_L` the distance to the nearest body, the step
+//! `ds = min over L of (d_L - gap/2) / B_L` cannot make a link touch. Near a body a longer step
+//! is tried, towards the Newton estimate from the closest points' approach speed and at most
+//! twice the safe one; such a step moves a link at most twice its clearance, far less than any
+//! link's thickness, so an overlap is seen at the next query and the step is taken back and
+//! replaced by the safe one. A prismatic joint moves every point of its links by `|r_j| ds`
+//! exactly: its safe step is the exact linear sweep's, to the gap.
+//!
+//! **The hand against itself.** The hand's own links are bodies for each other, except pairs
+//! joined by a joint, pairs the hand file excludes, and pairs already within the gap in the
+//! preshape's open state (they are built into each other). Each round every group proposes its
+//! step from the same state; then every pair of links of which at least one moves is checked
+//! over the joint motion of the round, at fractions `t` of the steps: a pair whose bounding
+//! spheres stay apart by more than their combined motion bound `B_a ds_a + B_b ds_b`, or whose
+//! links only turn about one common axis direction and whose extents along it are more than
+//! the gap apart, cannot meet; the others advance `t` conservatively
+//! (`t += (d(t) - gap/2) / (B_a ds_a + B_b ds_b)`) until `t = 1` or the pair is within the gap.
+//! The groups joined by such pairs then take the smallest such fraction of their steps, and a
+//! pair that met touches: both of its links stop their chains. So jaws closing on nothing stop a
+//! gap apart, fingers do not pass through each other, and groups that come nowhere near each
+//! other step exactly as alone.
+
+use crate::collision::{BodyKind, Clearance};
+use crate::hand::{HandModel, HandState, LinkId, Preshape};
+use crate::math::{Pose, Pt3, Vec3};
+use crate::simulate::TrialContext;
+
+/// What a link touched when it stopped its chain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Touched {
+    /// A body of the scene.
+    Body(BodyKind),
+    /// Another link of the hand.
+    Link(LinkId),
+}
+
+/// Why joints stopped while closing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stop {
+    /// `link` touched something, stopping the joints before it.
+    Touch {
+        /// The link that touched.
+        link: LinkId,
+        /// What it touched.
+        touched: Touched,
+    },
+    /// Joint `joint` reached its limit.
+    Limit {
+        /// The joint index.
+        joint: usize,
+    },
+    /// A group used up its iteration budget (`max_close_iterations`) and stopped where it was.
+    Budget {
+        /// The group's lead joint.
+        joint: usize,
+    },
+}
+
+/// The per-hand constants of closing, computed once per plan.
+#[derive(Clone, Debug)]
+pub struct ClosingModel {
+    /// For each link, the moving joints between the root and it, root first.
+    ancestors: Vec<Vec<usize>>,
+    /// For each link, `rho` about its own joint (0 when prismatic or fixed).
+    own_radius: Vec<f64>,
+    /// Bounding sphere (link frame) of each link.
+    spheres: Vec<(Pt3, f64)>,
+    /// Per preshape (in [`Preshape::ALL`] order): the link pairs checked against each other.
+    pairs: [Vec<(usize, usize)>; 4],
+}
+
+impl ClosingModel {
+    /// The constants of `hand`; pairs within `gap` in a preshape's open state are left out.
+    pub fn new(hand: &HandModel, world_gap: f64) -> Self {
+        let n = hand.links.len();
+        let ancestors: Vec<Vec<usize>> = (0..n).map(|l| hand.ancestor_joints(l)).collect();
+        let own_radius = (0..n).map(|l| hand.parent_joint(l).map_or(0.0, |j| hand.joints[j].radius_in_child(hand.links[l].vertices()))).collect();
+        let spheres = hand.links.iter().map(|l| l.bounding_sphere()).collect();
+        let pairs = Preshape::ALL.map(|p| {
+            let Some(state) = hand.preshapes[p.index()].as_ref() else { return Vec::new() };
+            let poses = hand.link_poses(state);
+            let mut out = Vec::new();
+            for a in 0..n {
+                for b in a + 1..n {
+                    if hand.links[a].pieces.is_empty() || hand.links[b].pieces.is_empty() || hand.pair_excluded(a, b) {
+                        continue;
+                    }
+                    if link_distance(hand, a, &poses[a].1, b, &poses[b].1) > world_gap {
+                        out.push((a, b));
+                    }
+                }
+            }
+            out
+        });
+        Self { ancestors, own_radius, spheres, pairs }
+    }
+
+    /// The link pairs checked against each other when closing from `preshape`'s open state.
+    pub fn pairs(&self, preshape: Preshape) -> &[(usize, usize)] {
+        &self.pairs[preshape.index()]
+    }
+}
+
+/// A certified lower bound of the distance between links `a` and `b` at their poses (0 when
+/// they overlap).
+fn link_distance(hand: &HandModel, a: usize, pa: &Pose, b: usize, pb: &Pose) -> f64 {
+    let mut best = f64::INFINITY;
+    for p in &hand.links[a].pieces {
+        let xa = pa * p.local;
+        for q in &hand.links[b].pieces {
+            let xb = pb * q.local;
+            let d = crate::collision::convex_distance(&xa, p.shape.as_ref(), &xb, q.shape.as_ref());
+            best = best.min(d);
+            if best <= 0.0 {
+                return 0.0;
+            }
+        }
+    }
+    best
+}
+
+/// A motion group while it moves.
+#[derive(Clone, Debug)]
+struct Group {
+    /// Its joints, in joint order; `joints[0]` is the lead.
+    joints: Vec<usize>,
+    /// Normalised rate of each joint (`rates[0]` is +-1).
+    rates: Vec<f64>,
+    /// The links it moves that have geometry.
+    links: Vec<usize>,
+    /// Iterations used.
+    iterations: u32,
+    /// The joint values to go back to when an accelerated step overlaps.
+    undo: Option<Vec<f64>>,
+}
+
+/// The motion bound and the clearance of one moving link, for one round.
+#[derive(Clone, Copy, Debug)]
+struct LinkMotion {
+    bound: f64,
+    clearance: Clearance,
+}
+
+/// Form the motion groups of the moving joints, keeping `old` groups whose joints are the same.
+fn form_groups(hand: &HandModel, cm: &ClosingModel, moving: &[bool], old: Vec<Group>) -> Vec<Group> {
+    let n = hand.joints.len();
+    let mut label: Vec<usize> = (0..n).collect();
+    fn find(label: &mut [usize], mut i: usize) -> usize {
+        while label[i] != i {
+            label[i] = label[label[i]];
+            i = label[i];
+        }
+        i
+    }
+    let moving_joints: Vec<usize> = (0..n).filter(|&j| moving[j]).collect();
+    for &b in &moving_joints {
+        for &a in &moving_joints {
+            if a != b && hand.is_ancestor_joint(a, b) {
+                let (ra, rb) = (find(&mut label, a), find(&mut label, b));
+                label[ra.max(rb)] = ra.min(rb);
+            }
+        }
+    }
+    let mut sets: Vec<Vec<usize>> = Vec::new();
+    let mut root_of: Vec<Option<usize>> = vec![None; n];
+    for &j in &moving_joints {
+        let r = find(&mut label, j);
+        match root_of[r] {
+            Some(k) => sets[k].push(j),
+            None => {
+                root_of[r] = Some(sets.len());
+                sets.push(vec![j]);
+            }
+        }
+    }
+    let mut old = old;
+    sets.into_iter()
+        .map(|joints| {
+            if let Some(k) = old.iter().position(|g| g.joints == joints) {
+                return old.swap_remove(k);
+            }
+            let speed = |j: usize| hand.joints[j].scale * hand.joints[j].dof.map_or(0.0, |d| hand.dofs[d].close_speed);
+            let lead = speed(joints[0]).abs();
+            let rates = joints.iter().map(|&j| speed(j) / lead).collect();
+            let links = (0..hand.links.len())
+                .filter(|&l| !hand.links[l].pieces.is_empty() && cm.ancestors[l].iter().any(|j| joints.contains(j)))
+                .collect();
+            Group { joints, rates, links, iterations: 0, undo: None }
+        })
+        .collect()
+}
+
+/// Velocity (m per unit of `s`) of the point `p` (world) under joint `j` moving at rate `rate`,
+/// with `frame` the joint frame in the world.
+fn point_velocity(hand: &HandModel, j: usize, frame: &Pose, rate: f64, p: &Pt3) -> Vec3 {
+    let axis = frame.rotation * hand.joints[j].axis().unwrap_or_else(Vec3::z);
+    if hand.joints[j].is_prismatic() {
+        axis * rate
+    } else {
+        axis.cross(&(p.coords - frame.translation.vector)) * rate
+    }
+}
+
+/// The joint step that would close `gap` between the closest points `(on link, on body)` if
+/// the link point kept its velocity (a Newton step on the distance); `None` when not approaching.
+fn newton_step(witness: &(Pt3, Pt3), gap: f64, velocity: Vec3) -> Option<f64> {
+    let (a, c) = witness;
+    let n = (c - a).try_normalize(1e-15)?;
+    let rate = velocity.dot(&n);
+    (rate > 1e-9).then(|| gap / rate)
+}
+
+/// The step taken: the safe one, lengthened toward the Newton estimate by at most a factor of
+/// `ACCELERATION` (module docs).
+fn accelerated_step(safe: f64, newton: Option<f64>) -> f64 {
+    const ACCELERATION: f64 = 2.0;
+    match newton {
+        Some(n) if n > safe => n.min(ACCELERATION * safe),
+        _ => safe,
+    }
+}
+
+/// The room of joint `j` in its closing direction (`rate`'s sign), in joint units.
+fn room(hand: &HandModel, j: usize, q: f64, rate: f64) -> f64 {
+    let joint = &hand.joints[j];
+    if rate > 0.0 {
+        joint.upper - q
+    } else {
+        q - joint.lower
+    }
+}
+
+impl TrialContext<'_> {
+    /// Close the hand from `state` (the open state of `preshape`) at palm pose `palm`; returns
+    /// the final state and why joints stopped (module docs).
+    pub fn close(&self, palm: &Pose, state: &HandState, preshape: Preshape) -> (HandState, Vec<Stop>) {
+        let hand = self.hand;
+        let cm = &self.closing;
+        let s = &self.settings;
+        let target = 0.5 * s.gap;
+        let mut st = state.clone();
+        let mut stops = Vec::new();
+        let mut moving: Vec<bool> = hand.joints.iter().map(|j| j.moves() && j.dof.is_some_and(|d| hand.dofs[d].close_speed != 0.0)).collect();
+        let mut groups = form_groups(hand, cm, &moving, Vec::new());
+        let pairs = cm.pairs(hand.preshape_used(preshape).unwrap_or(preshape));
+        let mut self_touch: Vec<Option<usize>> = vec![None; hand.links.len()];
+        let mut lower_bounds = vec![f64::NAN; pairs.len()];
+        let n_links = hand.links.len();
+        while !groups.is_empty() {
+            let poses = hand.link_poses_opt(&st);
+            let mut changed = false;
+            let mut steps: Vec<Option<f64>> = vec![None; groups.len()];
+            let mut motions: Vec<Option<LinkMotion>> = vec![None; n_links];
+            let mut restored = false;
+            for (gi, g) in groups.iter_mut().enumerate() {
+                if g.iterations >= s.max_close_iterations {
+                    for &j in &g.joints {
+                        moving[j] = false;
+                    }
+                    stops.push(Stop::Budget { joint: g.joints[0] });
+                    changed = true;
+                    continue;
+                }
+                g.iterations += 1;
+                let ms = self.link_motions(g, &poses, palm);
+                // An accelerated step that overlapped a body is taken back and replaced by a
+                // safe one.
+                if g.undo.is_some() && ms.iter().any(|(_, m)| m.clearance.distance <= 0.0) {
+                    let back = g.undo.take().expect("checked");
+                    for (k, &j) in g.joints.iter().enumerate() {
+                        st.q[j] = back[k];
+                    }
+                    let poses0 = hand.link_poses_opt(&st);
+                    let ms0 = self.link_motions(g, &poses0, palm);
+                    let safe = ms0.iter().map(|(_, m)| (m.clearance.distance - target) / m.bound).fold(f64::INFINITY, f64::min).max(0.0);
+                    let lead_room = room(hand, g.joints[0], st.q[g.joints[0]], g.rates[0]);
+                    steps[gi] = Some(safe.min(lead_room));
+                    for (l, m) in ms0 {
+                        motions[l] = Some(m);
+                    }
+                    restored = true;
+                    continue;
+                }
+                // Touches stop the joints before the touching link.
+                let touching: Vec<(usize, Touched)> = ms
+                    .iter()
+                    .filter_map(|(l, m)| {
+                        if m.clearance.distance <= s.gap {
+                            Some((*l, Touched::Body(m.clearance.body.unwrap_or(BodyKind::Object))))
+                        } else {
+                            self_touch[*l].map(|o| (*l, Touched::Link(LinkId(o))))
+                        }
+                    })
+                    .collect();
+                if !touching.is_empty() {
+                    for &(l, touched) in &touching {
+                        for &j in &cm.ancestors[l] {
+                            if g.joints.contains(&j) {
+                                moving[j] = false;
+                            }
+                        }
+                        stops.push(Stop::Touch { link: LinkId(l), touched });
+                    }
+                    self.stop_rigid_couplings(g, &mut moving);
+                    changed = true;
+                    continue;
+                }
+                // Joints at their limits stop.
+                let mut at_limit = false;
+                for (k, &j) in g.joints.iter().enumerate() {
+                    if room(hand, j, st.q[j], g.rates[k]) <= 1e-12 {
+                        moving[j] = false;
+                        stops.push(Stop::Limit { joint: j });
+                        at_limit = true;
+                    }
+                }
+                if at_limit {
+                    self.stop_rigid_couplings(g, &mut moving);
+                    changed = true;
+                    continue;
+                }
+                // The step: safe, or accelerated toward the Newton estimate.
+                let mut safe = f64::INFINITY;
+                let mut newton: Option<f64> = None;
+                for (l, m) in &ms {
+                    let safe_l = (m.clearance.distance - target) / m.bound;
+                    safe = safe.min(safe_l);
+                    let n_l = match m.clearance.witness {
+                        Some(w) => {
+                            let mut v = Vec3::zeros();
+                            for (k, &j) in g.joints.iter().enumerate() {
+                                if cm.ancestors[*l].contains(&j) {
+                                    let frame = palm * hand.joint_frame(j, &poses);
+                                    v += point_velocity(hand, j, &frame, 1.0, &w.0) * g.rates[k];
+                                }
+                            }
+                            newton_step(&w, m.clearance.distance - target, v)
+                        }
+                        None => Some(safe_l),
+                    };
+                    newton = match (newton, n_l) {
+                        (Some(a), Some(c)) => Some(a.min(c)),
+                        (a, None) => a,
+                        (None, c) => c,
+                    };
+                }
+                let ds = accelerated_step(safe, newton);
+                g.undo = (ds > safe).then(|| g.joints.iter().map(|&j| st.q[j]).collect());
+                let lead_room = room(hand, g.joints[0], st.q[g.joints[0]], g.rates[0]);
+                steps[gi] = Some(ds.min(lead_room));
+                for (l, m) in ms {
+                    motions[l] = Some(m);
+                }
+            }
+            self_touch.iter_mut().for_each(|t| *t = None);
+            if steps.iter().any(Option::is_some) {
+                let poses = if restored { hand.link_poses_opt(&st) } else { poses };
+                self.limit_self_motion(&groups, &mut steps, &motions, &poses, &st, pairs, &mut lower_bounds, &mut self_touch);
+                for (g, ds) in groups.iter().zip(&steps) {
+                    let Some(ds) = *ds else { continue };
+                    for (k, &j) in g.joints.iter().enumerate() {
+                        let q = st.q[j] + g.rates[k] * ds;
+                        st.q[j] = if k == 0 { q } else { hand.joints[j].clamp(q) };
+                    }
+                }
+            }
+            if changed {
+                groups = form_groups(hand, cm, &moving, groups);
+            }
+        }
+        (st, stops)
+    }
+
+    /// A joint without breakaway stops when a joint of the same DOF before it in its chain has
+    /// stopped.
+    fn stop_rigid_couplings(&self, g: &Group, moving: &mut [bool]) {
+        let hand = self.hand;
+        for &j in &g.joints {
+            if !moving[j] || hand.joints[j].breakaway {
+                continue;
+            }
+            let dof = hand.joints[j].dof;
+            if g.joints.iter().any(|&a| a != j && !moving[a] && hand.joints[a].dof == dof && hand.is_ancestor_joint(a, j)) {
+                moving[j] = false;
+            }
+        }
+    }
+
+    /// The clearance and motion bound of each link of group `g` at link poses `poses`.
+    fn link_motions(&self, g: &Group, poses: &[Option<Pose>], palm: &Pose) -> Vec<(usize, LinkMotion)> {
+        let hand = self.hand;
+        let cm = &self.closing;
+        g.links
+            .iter()
+            .map(|&l| {
+                let pose_l = poses[l].unwrap_or_else(Pose::identity);
+                let mut bound = 0.0;
+                for (k, &j) in g.joints.iter().enumerate() {
+                    if !cm.ancestors[l].contains(&j) {
+                        continue;
+                    }
+                    let rho = if hand.parent_joint(l) == Some(j) {
+                        cm.own_radius[l]
+                    } else if hand.joints[j].is_prismatic() {
+                        1.0
+                    } else {
+                        let rel = hand.joint_frame(j, poses).inv_mul(&pose_l);
+                        let axis = hand.joints[j].axis().unwrap_or_else(Vec3::z);
+                        let dh = matches!(hand.joints[j].motion, crate::hand::JointMotion::Dh(_));
+                        hand.links[l]
+                            .vertices()
+                            .map(|v| {
+                                let p = (rel * v).coords;
+                                if dh {
+                                    p.xy().norm()
+                                } else {
+                                    (p - axis * p.dot(&axis)).norm()
+                                }
+                            })
+                            .fold(0.0, f64::max)
+                    };
+                    let rho = if hand.parent_joint(l) == Some(j) && hand.joints[j].is_prismatic() { 1.0 } else { rho };
+                    bound += g.rates[k].abs() * rho;
+                }
+                let clearance = self.world.clearance(&hand.links[l], &(palm * pose_l), self.settings.exact_clearance);
+                (l, LinkMotion { bound, clearance })
+            })
+            .collect()
+    }
+
+    /// Check the round's steps of every pair of hand links (module docs, "the hand against
+    /// itself"): scale the steps of groups whose links would meet, and flag the links that meet.
+    #[allow(clippy::too_many_arguments)]
+    fn limit_self_motion(
+        &self,
+        groups: &[Group],
+        steps: &mut [Option<f64>],
+        motions: &[Option<LinkMotion>],
+        poses: &[Option<Pose>],
+        st: &HandState,
+        pairs: &[(usize, usize)],
+        lower_bounds: &mut [f64],
+        self_touch: &mut [Option<usize>],
+    ) {
+        let hand = self.hand;
+        let cm = &self.closing;
+        let gap = self.settings.gap;
+        let target = 0.5 * gap;
+        let n = hand.links.len();
+        // The stepping group of each link, and its displacement bound for the whole step.
+        let mut group_of: Vec<Option<usize>> = vec![None; n];
+        let mut delta = vec![0.0; n];
+        for (gi, g) in groups.iter().enumerate() {
+            let Some(ds) = steps[gi] else { continue };
+            for &l in &g.links {
+                group_of[l] = Some(gi);
+                delta[l] = motions[l].map_or(0.0, |m| m.bound) * ds;
+            }
+        }
+        let pose = |l: usize, p: &[Option<Pose>]| p[l].unwrap_or_else(Pose::identity);
+        // The fraction of the round's steps each group may take, and the pairs that meet.
+        let mut edges: Vec<(usize, Option<usize>, f64, usize, usize, usize)> = Vec::new();
+        for (k, &(a, b)) in pairs.iter().enumerate() {
+            if group_of[a].is_none() && group_of[b].is_none() {
+                continue;
+            }
+            let reach = delta[a] + delta[b];
+            // A distance known from an earlier round, less every motion since, is a lower bound.
+            let lb = &mut lower_bounds[k];
+            if *lb > reach + target {
+                *lb -= reach;
+                continue;
+            }
+            *lb = f64::NAN;
+            let (ca, ra) = cm.spheres[a];
+            let (cb, rb) = cm.spheres[b];
+            let centres = (pose(a, poses) * ca - pose(b, poses) * cb).norm();
+            if centres - ra - rb > reach + target {
+                continue;
+            }
+            if self.slab_separated(groups, &group_of, a, b, poses) {
+                continue;
+            }
+
+            let d0 = link_distance(hand, a, &pose(a, poses), b, &pose(b, poses));
+            if d0 > reach + target {
+                lower_bounds[k] = d0 - reach;
+                continue;
+            }
+            // Conservative advancement over the fraction t of the round's steps.
+            let mut t = 0.0;
+            let mut d = d0;
+            let mut met = d <= gap;
+            let mut iterations = 0;
+            while !met && t < 1.0 && iterations < 200 {
+                iterations += 1;
+                t = if reach > 0.0 { (t + (d - target) / reach).min(1.0) } else { 1.0 };
+                let at = self.interpolated(groups, steps, st, t);
+                let p = hand.link_poses_opt(&at);
+                d = link_distance(hand, a, &pose(a, &p), b, &pose(b, &p));
+                met = d <= gap;
+            }
+            if !met {
+                lower_bounds[k] = d;
+            }
+            let ga = group_of[a].or(group_of[b]).expect("one moves");
+            let gb = if group_of[a].is_some() { group_of[b] } else { None };
+            edges.push((ga, gb, if met { t } else { 1.0 }, if met { a } else { usize::MAX }, b, k));
+        }
+        if edges.iter().all(|e| e.3 == usize::MAX) {
+            return;
+        }
+        // Groups joined by checked pairs move together: the smallest fraction of their
+        // component.
+        let m = groups.len();
+        let mut label: Vec<usize> = (0..m).collect();
+        fn find(label: &mut [usize], mut i: usize) -> usize {
+            while label[i] != i {
+                i = label[i];
+            }
+            i
+        }
+        for &(ga, gb, ..) in &edges {
+            if let Some(gb) = gb {
+                let (x, y) = (find(&mut label, ga), find(&mut label, gb));
+                label[x.max(y)] = x.min(y);
+            }
+        }
+        let mut fraction = vec![1.0f64; m];
+        for &(ga, _, t, ..) in &edges {
+            let r = find(&mut label, ga);
+            fraction[r] = fraction[r].min(t);
+        }
+        for &(ga, _, t, a, b, k) in &edges {
+            let r = find(&mut label, ga);
+            if a != usize::MAX && t <= fraction[r] {
+                self_touch[a] = Some(b);
+                self_touch[b] = Some(a);
+            }
+            if fraction[r] < 1.0 {
+                // The pair ends short of the state its distance was taken at.
+                lower_bounds[k] = f64::NAN;
+            }
+        }
+        for gi in 0..m {
+            let f = fraction[find(&mut label, gi)];
+            if f < 1.0 {
+                if let Some(ds) = steps[gi].as_mut() {
+                    *ds *= f;
+                }
+            }
+        }
+    }
+
+    /// The state after a fraction `t` of every group's step.
+    fn interpolated(&self, groups: &[Group], steps: &[Option<f64>], st: &HandState, t: f64) -> HandState {
+        let mut at = st.clone();
+        for (g, ds) in groups.iter().zip(steps) {
+            let Some(ds) = *ds else { continue };
+            for (k, &j) in g.joints.iter().enumerate() {
+                at.q[j] = self.hand.joints[j].clamp(st.q[j] + g.rates[k] * ds * t);
+            }
+        }
+        at
+    }
+
+    /// True when links `a` and `b` only turn about axes along one direction `u` while their
+    /// extents along `u` are more than the gap apart: they cannot meet.
+    fn slab_separated(&self, groups: &[Group], group_of: &[Option<usize>], a: usize, b: usize, poses: &[Option<Pose>]) -> bool {
+        let hand = self.hand;
+        let cm = &self.closing;
+        // The common axis direction of a link's moving joints (palm frame), if they have one.
+        let axis_of = |l: usize| -> Result<Option<Vec3>, ()> {
+            let Some(gi) = group_of[l] else { return Ok(None) };
+            let mut u: Option<Vec3> = None;
+            for &j in cm.ancestors[l].iter().filter(|j| groups[gi].joints.contains(j)) {
+                if hand.joints[j].is_prismatic() {
+                    return Err(());
+                }
+                let w = hand.joint_frame(j, poses).rotation * hand.joints[j].axis().unwrap_or_else(Vec3::z);
+                match u {
+                    None => u = Some(w),
+                    Some(v) if v.cross(&w).norm() < 1e-9 => {}
+                    Some(_) => return Err(()),
+                }
+            }
+            Ok(u)
+        };
+        let (Ok(ua), Ok(ub)) = (axis_of(a), axis_of(b)) else { return false };
+        let u = match (ua, ub) {
+            (Some(x), Some(y)) if x.cross(&y).norm() < 1e-9 => x,
+            (Some(x), None) | (None, Some(x)) => x,
+            _ => return false,
+        };
+        let extent = |l: usize| {
+            let p = poses[l].unwrap_or_else(Pose::identity);
+            hand.links[l].vertices().map(|v| u.dot(&(p * v).coords)).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)))
+        };
+        let (a0, a1) = extent(a);
+        let (b0, b1) = extent(b);
+        a0 - b1 > self.settings.gap || b0 - a1 > self.settings.gap
+    }
+}
