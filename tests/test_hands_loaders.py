@@ -7,6 +7,7 @@ when ../shared/data/hands is present (skipped otherwise, never copied).
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import mujoco
@@ -162,6 +163,8 @@ TRI_MJCF = """<mujoco model="tri_mj">
       <body name="f3_base" pos="-0.015 -0.026 0.01" euler="0 0 -2.0944">
         <joint name="f3_flex" class="finger"/>
         <geom class="finger"/>
+        <geom name="cover" type="mesh" mesh="wedge" contype="0" conaffinity="0" pos="0 0 0.01"/>
+        <geom name="plate" type="box" size="0.01 0.002 0.003" contype="0" conaffinity="0"/>
         <body name="f3_tip" pos="0 0 0.04">
           <joint name="f3_tipj" class="finger" pos="0 0.001 0.002" ref="0.05"/>
           <geom type="sphere" size="0.008" pos="0 0 0.01"/>
@@ -374,6 +377,29 @@ def test_jaw_urdf_kinematics(tmp_path: Path) -> None:
     assert mujoco_compare(spec, model) == 3
 
 
+def test_urdf_package_mesh_path(tmp_path: Path) -> None:
+    pkg = tmp_path / "jaw_description"
+    (pkg / "urdf").mkdir(parents=True)
+    write_jaw_urdf(pkg)  # writes pkg/meshes/palm.stl
+    text = JAW_URDF.replace("meshes/palm.stl", "package://jaw_description/meshes/palm.stl")
+    spec = load_urdf(write(pkg / "urdf", "jaw.urdf", text))
+    assert spec["links"][0]["pieces"][0]["type"] == "convex"
+
+
+def test_validate_spec_catches_faults(tmp_path: Path) -> None:
+    spec = load_urdf(write_jaw_urdf(tmp_path))
+    validate_spec(spec, "jaw.urdf")
+    swapped = spec | {"links": [spec["links"][1], spec["links"][0], spec["links"][2]]}
+    with pytest.raises(HandError, match=r"jaw\.urdf: joint 'left_joint': its child 'left' is the root"):
+        validate_spec(swapped, "jaw.urdf")  # the root 'left' is some joint's child
+    with pytest.raises(HandError, match=r"jaw\.urdf: dof 'extra': drives no joint"):
+        validate_spec(spec | {"dofs": [*spec["dofs"], "extra"]}, "jaw.urdf")
+    bad_axis = [dict(j) for j in spec["joints"]]
+    bad_axis[0]["axis"] = [0.0, 2.0, 0.0]
+    with pytest.raises(HandError, match=r"joint 'left_joint': axis .* is not a unit vector"):
+        validate_spec(spec | {"joints": bad_axis}, "jaw.urdf")
+
+
 def test_tri_urdf_spec(tmp_path: Path) -> None:
     spec = load_urdf(write(tmp_path, "tri.urdf", TRI_URDF))
     validate_spec(spec)
@@ -499,8 +525,16 @@ def test_tri_mjcf_spec(tmp_path: Path) -> None:
     cyl = links["f2_tip"]["pieces"][0]
     assert (cyl["type"], cyl["radius"], cyl["half_length"]) == ("cylinder", 0.007, 0.01)
     assert spec["exclude"] == [["palm", "f1_base"]]
-    vis = links["palm"].get("visual", [])
-    assert vis == []  # a sphere has no visual here (mesh and box only)
+    assert "visual" not in links["palm"]  # a non-colliding sphere: no visual (mesh, box only)
+    cover, plate = links["f3_base"]["visual"]
+    assert [p["type"] for p in links["f3_base"]["pieces"]] == ["capsule"]
+    t = matrix_from_pose(cover["pose"])
+    got = np.asarray(cover["vertices"]) @ t[:3, :3].T + t[:3, 3]
+    assert (
+        max(np.min(np.linalg.norm(WEDGE + np.array([0, 0, 0.01]) - g, axis=1)) for g in got) < 1e-8
+    )
+    assert np.asarray(cover["faces"]).max() < len(cover["vertices"])
+    np.testing.assert_allclose(np.ptp(np.asarray(plate["vertices"]), axis=0), [0.02, 0.004, 0.006])
 
 
 def test_tri_mjcf_kinematics(tmp_path: Path) -> None:
@@ -565,7 +599,14 @@ def test_franka_spec(franka: Path) -> None:
         fingers[2]["pose"]["wxyz"], [np.cos(np.pi / 12), np.sin(np.pi / 12), 0, 0], atol=1e-12
     )
     assert links["fr3_hand_tcp"]["pieces"] == []
-    assert links["fr3_leftfinger"].get("visual"), "the finger's DAE visual should load"
+    try:
+        import collada  # noqa: F401 (trimesh reads DAE through pycollada)
+    except ImportError:
+        assert "visual" not in links["fr3_leftfinger"]  # skipped without an error
+    else:
+        (vis,) = links["fr3_leftfinger"]["visual"]
+        assert len(vis["faces"]) > 100 and np.asarray(vis["faces"]).max() < len(vis["vertices"])
+    assert json.loads(json.dumps(spec)) == spec  # plain JSON types only
 
 
 def test_franka_kinematics(franka: Path, tmp_path: Path) -> None:
@@ -588,6 +629,7 @@ def test_allegro_spec(allegro: Path) -> None:
     assert (tip["type"], tip["radius"], tip["half_length"]) == ("capsule", 0.012, 0.008)
     assert tip["pose"]["position"] == [0.0, 0.0, 0.035]
     assert ["palm", "th_proximal"] in spec["exclude"] and len(spec["exclude"]) == 5
+    assert json.loads(json.dumps(spec)) == spec
 
 
 def test_allegro_kinematics(allegro: Path) -> None:
@@ -702,6 +744,9 @@ def test_mjcf_refused_and_bad_geoms(tmp_path: Path) -> None:
         load_mjcf(write(tmp_path, "plane.xml", plane))
     one_line_error(e, "geom 'floor' (body 'base'): geom type 'plane' is not supported")
     nonlin = JAW_MJCF.replace('polycoef="0.002 1 0 0 0"', 'polycoef="0 1 0.5 0 0"')
+    with pytest.raises(HandError) as e:
+        load_mjcf(tmp_path / "absent.xml")
+    one_line_error(e, "absent.xml: MJCF file not found")
     with pytest.raises(HandError) as e:
         load_mjcf(write(tmp_path, "nonlin.xml", nonlin))
     one_line_error(e, "nonlin.xml: equality 'equality0': polycoef", "nonlinear")

@@ -34,6 +34,7 @@ __all__ = [
     "load_mjcf",
     "load_profile",
     "load_urdf",
+    "parse_profile",
     "pose_dict",
     "profile_yaml",
     "spec_link_poses",

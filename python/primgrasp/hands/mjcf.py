@@ -35,8 +35,9 @@ Mapping:
   couple joints in ways a spec cannot say.
 - Collision geoms are those with ``contype`` or ``conaffinity`` nonzero: box, sphere, capsule,
   cylinder; an ellipsoid becomes the ``convex`` hull of 162 points on its surface (an inscribed
-  polytope, within 1.3 % of the radii); a mesh becomes the ``convex`` hull of its compiled
-  vertices (``mesh_vert``, which MuJoCo has recentred; ``geom_pos``/``geom_quat`` place them).
+  polytope: its faces lie within 1.8 % of the radii inside the surface); a mesh becomes the
+  ``convex`` hull of its compiled vertices (``mesh_vert``, float32, which MuJoCo has recentred;
+  ``geom_pos``/``geom_quat`` place them).
   Plane, hfield and sdf geoms on the hand are errors. Non-colliding mesh and box geoms go to
   ``visual``.
 - ``<exclude>`` pairs (``exclude_signature``) -> ``exclude`` as link-name pairs.
@@ -276,8 +277,8 @@ def _joint(
         "lower": lo,
         "upper": hi,
         "dof": names[master],
-        "scale": scale,
-        "offset": offset,
+        "scale": float(scale),
+        "offset": float(offset),
         "breakaway": False,
     }
 
@@ -309,7 +310,7 @@ def _equalities(
             raise hand_error(shown, where, f"joint '{jnames[j1]}' is already set by an equality")
         ref1 = float(m.qpos0[m.jnt_qposadr[j1]])
         if j2 < 0 or c[1] == 0.0:
-            direct[j1] = (None, 0.0, ref1 + c[0])
+            direct[j1] = (None, 0.0, float(ref1 + c[0]))
         else:
             ref2 = float(m.qpos0[m.jnt_qposadr[j2]])
             # q1 = ref1 + c0 + c1 (q2 - ref2) = c1 * q2 + (ref1 + c0 - c1 ref2)

@@ -21,7 +21,13 @@ import yaml
 from primgrasp.hands.errors import hand_error
 from primgrasp.hands.spec import dof_limits, matrix_from_pose, pose_dict, spec_link_poses
 
-__all__ = ["check_profile_names", "infer_profile", "load_profile", "profile_yaml"]
+__all__ = [
+    "check_profile_names",
+    "infer_profile",
+    "load_profile",
+    "parse_profile",
+    "profile_yaml",
+]
 
 PRESHAPES = ("cylindrical", "spherical", "precision", "hook")
 KEYS = (

@@ -28,7 +28,6 @@ __all__ = [
     "pose_dict",
     "pose_from_matrix",
     "quat_to_matrix",
-    "rpy_to_matrix",
     "spec_link_poses",
     "sphere_piece",
     "validate_spec",
@@ -100,16 +99,6 @@ def matrix_to_wxyz(rot: np.ndarray) -> list[float]:
     if qa[0] < 0:
         qa = -qa
     return [float(v) for v in qa]
-
-
-def rpy_to_matrix(rpy: Sequence[float]) -> np.ndarray:
-    """(3, 3) rotation of URDF roll-pitch-yaw (rad): ``Rz(yaw) @ Ry(pitch) @ Rx(roll)``."""
-    r, p, y = (float(v) for v in rpy)
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return rz @ ry @ rx
 
 
 def matrix_from_pose(pose: Mapping[str, Sequence[float]]) -> np.ndarray:
@@ -295,7 +284,9 @@ def validate_spec(spec: Mapping[str, Any], path: str | PathLike[str] = "<spec>")
             raise hand_error(path, where, f"unknown type {j['type']!r}")
         if j["parent"] not in index or j["child"] not in index:
             raise hand_error(path, where, "parent and child must be links of the spec")
-        if j["child"] in children or j["child"] == links[0]:
+        if j["child"] == links[0]:
+            raise hand_error(path, where, f"its child '{j['child']}' is the root (first) link")
+        if j["child"] in children:
             raise hand_error(path, where, f"link '{j['child']}' has two parents")
         if j["parent"] not in placed or index[j["parent"]] >= index[j["child"]]:
             raise hand_error(path, where, "its parent link must be listed before its child")
