@@ -152,10 +152,7 @@ def load_mjcf(path: str | PathLike[str]) -> dict[str, Any]:
         found = ", ".join(bodies[b] for b in roots) or "none"
         raise hand_error(shown, "worldbody", f"expected one hand body in the world, found {found}")
     root = roots[0]
-    hand_bodies = [b for b in range(1, m.nbody) if int(m.body_rootid[b]) == root]
-    others = [b for b in range(1, m.nbody) if int(m.body_rootid[b]) != root]
-    if others:  # unreachable given one root, kept as a guard on MuJoCo's numbering
-        raise hand_error(shown, f"body '{bodies[others[0]]}'", "not part of the hand's tree")
+    hand_bodies = list(range(1, m.nbody))  # one root: all bodies, parents before children
     if m.body_jntnum[root] > 0:
         j = int(m.body_jntadr[root])
         raise hand_error(
@@ -205,8 +202,8 @@ def load_mjcf(path: str | PathLike[str]) -> dict[str, Any]:
             entry["visual"] = visual
         links.append(entry)
 
-    # links were appended dummy-first per body; the spec wants the root first and parents before
-    # children, which this order already satisfies (a body's dummies precede it)
+    # MuJoCo numbers bodies depth-first and each body's dummy links precede it, so the root comes
+    # first and every parent before its children, as the spec asks
     exclude = []
     for sig in np.asarray(m.exclude_signature, dtype=np.int64).reshape(-1):
         b1, b2 = int(sig) >> 16, int(sig) & 0xFFFF

@@ -42,6 +42,12 @@ from primgrasp.hands.spec import (
 __all__ = ["load_urdf"]
 
 _EXPECTED_TYPES = "expected revolute, continuous, prismatic or fixed"
+_SPEC_TYPE = {
+    "revolute": "revolute",
+    "continuous": "revolute",
+    "prismatic": "prismatic",
+    "fixed": "fixed",
+}
 
 
 def _parse(path: Path, shown: str) -> Any:
@@ -272,11 +278,7 @@ def load_urdf(path: str | PathLike[str]) -> dict[str, Any]:
     for j in ordered:
         spec_j: dict[str, Any] = {
             "name": j.name,
-            "type": "fixed"
-            if j.type == "fixed"
-            else "prismatic"
-            if j.type == "prismatic"
-            else "revolute",
+            "type": _SPEC_TYPE[j.type],
             "parent": j.parent,
             "child": j.child,
             "origin": _origin(j.origin),
