@@ -390,7 +390,9 @@ def test_validate_spec_catches_faults(tmp_path: Path) -> None:
     spec = load_urdf(write_jaw_urdf(tmp_path))
     validate_spec(spec, "jaw.urdf")
     swapped = spec | {"links": [spec["links"][1], spec["links"][0], spec["links"][2]]}
-    with pytest.raises(HandError, match=r"jaw\.urdf: joint 'left_joint': its child 'left' is the root"):
+    with pytest.raises(
+        HandError, match=r"jaw\.urdf: joint 'left_joint': its child 'left' is the root"
+    ):
         validate_spec(swapped, "jaw.urdf")  # the root 'left' is some joint's child
     with pytest.raises(HandError, match=r"jaw\.urdf: dof 'extra': drives no joint"):
         validate_spec(spec | {"dofs": [*spec["dofs"], "extra"]}, "jaw.urdf")
