@@ -2,13 +2,15 @@
 
 A modern implementation of Miller, Knoop, Christensen and Allen, "Automatic Grasp Planning
 Using Shape Primitives" (ICRA 2003): primitives generate candidate grasps, each is simulated
-with a Barrett hand on the real mesh and scored by the Ferrari-Canny epsilon quality.
+with a robot hand (the Barrett BH8, a parallel jaw, or any URDF or MJCF hand:
+``load_hand``) on the real mesh and scored by the Ferrari-Canny epsilon quality.
 Units are SI (metres, radians, kilograms); quaternions are (w, x, y, z).
 """
 
 from primgrasp import quality
 from primgrasp._core import __version__
 from primgrasp.api import generate_candidates, plan
+from primgrasp.hands import BUILTIN_HANDS, Hand, HandError, load_hand
 from primgrasp.results import (
     SCHEMA_VERSION,
     CandidateResult,
@@ -32,11 +34,14 @@ from primgrasp.scene import (
 )
 
 __all__ = [
+    "BUILTIN_HANDS",
     "SCHEMA_VERSION",
     "CandidateResult",
     "Contact",
     "Grasp",
     "GraspObject",
+    "Hand",
+    "HandError",
     "PlanResult",
     "PlanSummary",
     "Primitive",
@@ -47,6 +52,7 @@ __all__ = [
     "__version__",
     "example_scene",
     "generate_candidates",
+    "load_hand",
     "load_mesh",
     "load_results",
     "load_scene",

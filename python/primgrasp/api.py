@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from primgrasp import _core
+from primgrasp.hands import Hand, load_hand
 from primgrasp.quality import MEASURES, Measure
 from primgrasp.results import PlanResult, from_core
 from primgrasp.scene import Primitive, Scene, SceneError, object_arrays
@@ -59,9 +60,12 @@ def _sampling_arg(p: Primitive, i: int = 0) -> tuple[int, int, int, int, list[in
 SAMPLING_FIELDS = ("planes", "divisions", "rotations", "flips")
 
 
-def scene_summary(scene: Scene) -> dict[str, Any]:
-    """What a results file records of the scene: object, primitives, materials, hand."""
+def scene_summary(scene: Scene, hand: Hand | None = None) -> dict[str, Any]:
+    """What a results file records of the scene: object, primitives, materials, and the hand
+    (``Hand.describe``: name, source, every link's collision pieces and material, joint and
+    DOF names; ``hand`` replaces the scene's)."""
     o = scene.object
+    h = hand or scene.hand_model
     return {
         "source": scene.source,
         "object": {
@@ -74,7 +78,7 @@ def scene_summary(scene: Scene) -> dict[str, Any]:
             "cog_source": o.cog_source,
             "primitives": [p.to_dict() for p in o.primitives],
         },
-        "hand": {"name": scene.hand, "materials": dict(scene.hand_materials)},
+        "hand": {**h.describe(scene.hand_materials), "materials": dict(scene.hand_materials)},
         "friction": [list(f) for f in scene.friction],
         "workcell": {
             "object_pose": {
@@ -103,11 +107,13 @@ def plan(
     friction_edges: int | None = None,
     quality: Measure = "epsilon_l1",
     progress: ProgressCallback | None = None,
+    hand: Hand | str | None = None,
 ) -> PlanResult:
-    """Plan grasps of ``scene`` with the Barrett hand (the paper's whole pipeline).
+    """Plan grasps of ``scene`` (the paper's whole pipeline) with its hand or with ``hand``.
 
     Args:
-        scene: the object, hand materials and friction table (``load_scene``, ``example_scene``).
+        scene: the object, hand, hand materials and friction table (``load_scene``,
+            ``example_scene``).
         density: ``coarse``, ``default`` or ``fine`` sampling; defaults to the scene's.
         threads: worker threads; 0 uses one per core. Results do not depend on it.
         friction_edges: edges of each contact's friction pyramid; defaults to the scene's (8).
@@ -115,6 +121,8 @@ def plan(
             ``epsilon_l1`` (default), ``epsilon_linf``, ``volume``, or ``epsilon_l1_full_hull``
             (the same value as ``epsilon_l1`` from the whole hull, as GraspIt computes it).
         progress: called as ``progress(done, total)`` while candidates are tested.
+        hand: a hand (``primgrasp.load_hand``) or built-in name to plan with instead of the
+            scene's; the scene's link materials then apply only to links of that name.
 
     Returns:
         The ranked force-closure grasps, every candidate with its outcome, and a summary.
@@ -131,6 +139,10 @@ def plan(
         raise SceneError(f"friction_edges: expected 3 to {MAX_FRICTION_EDGES}, got {edges}")
     if quality not in MEASURES:
         raise SceneError(f"quality: expected one of {', '.join(MEASURES)}, got {quality!r}")
+    h = scene.hand_model if hand is None else (hand if isinstance(hand, Hand) else load_hand(hand))
+    link_materials = {
+        k: m for k, m in scene.hand_materials.items() if k == "*" or k in h.link_names
+    }
     o = scene.object
     w = scene.workcell
     v, f = object_arrays(o)
@@ -146,7 +158,7 @@ def plan(
         overrides=overrides if any(x is not None for x in overrides) else [],
         threads=threads,
         friction_edges=edges,
-        link_materials=sorted(scene.hand_materials.items(), key=lambda kv: kv[0] != "*"),
+        link_materials=sorted(link_materials.items(), key=lambda kv: kv[0] != "*"),
         friction_pairs=list(scene.friction),
         object_pose=(list(w.object_position), list(w.object_wxyz)),
         obstacles=[
@@ -163,7 +175,9 @@ def plan(
         arm=None if w.arm is None else (w.arm.name, list(w.arm.position), list(w.arm.wxyz)),
         quality=quality,
         progress=progress,
+        hand=h.core,
     )
+    _warn_preshape_fallbacks(h, raw["candidates"])
     if not raw["candidates"]:
         warnings.warn(
             f"{scene.source}: the primitives give no grasp candidates: each rule skips primitives"
@@ -171,7 +185,19 @@ def plan(
             " span",
             stacklevel=2,
         )
-    return from_core(raw, {**scene_summary(scene), "quality": quality})
+    return from_core(raw, {**scene_summary(scene, h), "quality": quality})
+
+
+def _warn_preshape_fallbacks(hand: Hand, candidates: list[dict[str, Any]]) -> None:
+    """Say once per missing preshape that the hand lacks it and which one replaced it."""
+    for asked in sorted({c["preshape"] for c in candidates}):
+        used = hand.preshape_used(asked)
+        if used != asked:
+            warnings.warn(
+                f"hand {hand.name} has no {asked} preshape; its {used} preshape is used for"
+                " those candidates",
+                stacklevel=3,
+            )
 
 
 def generate_candidates(scene: Scene, *, density: Density | None = None) -> list[dict[str, Any]]:

@@ -31,20 +31,21 @@ from primgrasp.typed import (
     PRIMITIVE_TYPES,
     QUATERNION_NORM_TOL,
 )
+from primgrasp.hands import Hand, HandError, load_hand
 from primgrasp.workcell import Workcell, parse_workcell, warn_overlaps
 
 SCENE_SCHEMA_VERSION = 1
-HAND_LINKS: tuple[str, ...] = (
-    "palm",
-    "finger1.knuckle",
-    "finger1.proximal",
-    "finger1.distal",
-    "finger2.knuckle",
-    "finger2.proximal",
-    "finger2.distal",
-    "thumb.proximal",
-    "thumb.distal",
+HAND_KEYS: tuple[str, ...] = (
+    "name",
+    "builtin",
+    "params",
+    "urdf",
+    "mjcf",
+    "profile",
+    "material",
+    "materials",
 )
+"""The keys of a scene file's ``hand:`` section."""
 
 
 class SceneError(ValueError):
@@ -130,18 +131,30 @@ class Scene:
     """Everything a plan reads: object, hand link materials, extra friction pairs, and the
     workcell (obstacles, table, the object's world pose, the arm; empty for an isolated object).
 
-    ``hand_materials`` maps a link name (see ``HAND_LINKS``) or ``"*"`` (every link) to a
-    material; ``friction`` adds or overrides (material, material, mu) pairs of the default table.
+    ``hand`` is the hand model (``primgrasp.hands.load_hand``; a built-in name is loaded);
+    ``hand_materials`` maps one of its link names or ``"*"`` (every link) to a material (empty:
+    the hand's own); ``friction`` adds or overrides (material, material, mu) pairs of the
+    default table.
     """
 
     object: GraspObject
-    hand: str = "barrett_bh8"
-    hand_materials: Mapping[str, str] = field(default_factory=lambda: {"*": "plastic"})
+    hand: Hand | str = "barrett_bh8"
+    hand_materials: Mapping[str, str] = field(default_factory=dict)
     friction: tuple[tuple[str, str, float], ...] = ()
     density: str = "default"
     friction_edges: int = 8
     source: str = "<memory>"
     workcell: Workcell = field(default_factory=Workcell)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.hand, str):
+            object.__setattr__(self, "hand", load_hand(self.hand))
+
+    @property
+    def hand_model(self) -> Hand:
+        """The hand, typed (``hand`` after construction is always a :class:`Hand`)."""
+        assert isinstance(self.hand, Hand)
+        return self.hand
 
 
 class _Reader:
@@ -415,24 +428,7 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
     obj = GraspObject(name, mesh, prims, material, mass, cog_v, cog_source, mesh_source, scale)
 
     h = r.mapping(_or_default(top, "hand", {}), "hand")
-    r.unknown_keys(h, ("name", "material", "materials"), "hand")
-    hand_name = h.get("name", "barrett_bh8")
-    if hand_name != "barrett_bh8":
-        raise r.fail(
-            "hand.name", f"expected barrett_bh8 (the only built-in hand), got {hand_name!r}"
-        )
-    mats: dict[str, str] = {"*": h.get("material", "plastic")}
-    if not isinstance(mats["*"], str):
-        raise r.fail("hand.material", f"expected a material name, got {mats['*']!r}")
-    for link, m in r.mapping(h.get("materials", {}) or {}, "hand.materials").items():
-        if link not in HAND_LINKS:
-            raise r.fail(
-                f"hand.materials.{link}", f"unknown link; expected one of {', '.join(HAND_LINKS)}"
-            )
-        if not isinstance(m, str):
-            raise r.fail(f"hand.materials.{link}", f"expected a material name, got {m!r}")
-        mats[link] = m
-
+    hand, mats = _read_hand(r, h, base)
     pairs: list[tuple[str, str, float]] = []
     raw_f = _or_default(top, "friction", [])
     if not isinstance(raw_f, Sequence) or isinstance(raw_f, str):
@@ -462,7 +458,75 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
     workcell = parse_workcell(r, dict(top), dict(o), base)
     _check_materials(r, material, mats, pairs, workcell)
     warn_overlaps(source, mesh, workcell)
-    return Scene(obj, "barrett_bh8", mats, tuple(pairs), density, edges, source, workcell)
+    return Scene(obj, hand, mats, tuple(pairs), density, edges, source, workcell)
+
+
+def _read_hand(r: _Reader, h: Mapping[str, Any], base: Path) -> tuple[Hand, dict[str, str]]:
+    """The ``hand:`` section: ``{builtin: NAME, params: {...}}`` (or ``name: NAME``), ``{urdf:
+    PATH, profile: PATH}`` or ``{mjcf: PATH, profile: PATH}`` (paths relative to the scene
+    file), and ``material`` / ``materials`` (link name -> material)."""
+    r.unknown_keys(h, HAND_KEYS, "hand")
+    given = [k for k in ("name", "builtin", "urdf", "mjcf") if k in h]
+    if len(given) > 1:
+        raise r.fail("hand", f"give one of name, builtin, urdf or mjcf, got {', '.join(given)}")
+    key = given[0] if given else "builtin"
+    value = h.get(key, "barrett_bh8")
+    if not isinstance(value, str) or not value:
+        raise r.fail(f"hand.{key}", f"expected a name or a path, got {_excerpt(value)}")
+    params = r.mapping(h.get("params", {}) or {}, "hand.params")
+    if key in ("name", "builtin"):
+        if "profile" in h:
+            raise r.fail("hand.profile", "a built-in hand carries its own profile")
+        try:
+            hand = load_hand(value, **dict(params))
+        except HandError as e:
+            raise r.fail(f"hand.{key}", str(e)) from None
+    else:
+        if params:
+            raise r.fail("hand.params", "parameters are for built-in hands")
+        path = Path(value) if Path(value).is_absolute() else base / value
+        profile = h.get("profile")
+        if profile is not None and not isinstance(profile, str):
+            raise r.fail("hand.profile", f"expected a path, got {_excerpt(profile)}")
+        prof = (
+            None
+            if profile is None
+            else (Path(profile) if Path(profile).is_absolute() else base / profile)
+        )
+        if key == "urdf" and path.suffix.lower() != ".urdf":
+            raise r.fail("hand.urdf", f"expected a .urdf file, got {value!r}")
+        if key == "mjcf" and path.suffix.lower() not in (".xml", ".mjcf"):
+            raise r.fail("hand.mjcf", f"expected an .xml or .mjcf file, got {value!r}")
+        try:
+            hand = load_hand(path, prof)
+        except HandError as e:
+            raise SceneError(f"{r.source}: hand.{key}: {e}") from None
+    mats: dict[str, str] = {}
+    if "material" in h:
+        if not isinstance(h["material"], str):
+            raise r.fail(
+                "hand.material", f"expected a material name, got {_excerpt(h['material'])}"
+            )
+        mats["*"] = h["material"]
+    raw_m = h.get("materials", {})
+    if raw_m is None or raw_m == {}:
+        raw_m = {}
+    for link, m in r.mapping(raw_m, "hand.materials").items():
+        if link not in hand.link_names:
+            raise r.fail(
+                f"hand.materials.{link}",
+                f"unknown link; expected one of {', '.join(hand.link_names)}",
+            )
+        if not isinstance(m, str):
+            raise r.fail(f"hand.materials.{link}", f"expected a material name, got {_excerpt(m)}")
+        mats[link] = m
+    return hand, mats
+
+
+def _excerpt(value: Any, limit: int = 60) -> str:
+    """A short ``repr`` of a bad value for an error message (never the whole of a large one)."""
+    text = repr(value) if not isinstance(value, list | dict) else type(value).__name__
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _or_default(m: Mapping[str, Any], key: str, default: Any) -> Any:

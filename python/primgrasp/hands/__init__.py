@@ -16,6 +16,14 @@ from typing import Any
 
 from primgrasp.hands.errors import HandError, hand_error
 from primgrasp.hands.mjcf import load_mjcf
+from primgrasp.hands.model import (
+    BUILTIN_HANDS,
+    Hand,
+    builtin_hand,
+    compile_spec,
+    default_hand,
+    load_hand,
+)
 from primgrasp.hands.profile import (
     check_profile_names,
     infer_profile,
@@ -27,7 +35,13 @@ from primgrasp.hands.spec import pose_dict, spec_link_poses, validate_spec
 from primgrasp.hands.urdf import load_urdf
 
 __all__ = [
+    "BUILTIN_HANDS",
+    "Hand",
     "HandError",
+    "builtin_hand",
+    "compile_spec",
+    "default_hand",
+    "load_hand",
     "check_profile_names",
     "infer_profile",
     "load_hand_spec",
