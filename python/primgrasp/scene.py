@@ -24,6 +24,7 @@ import numpy as np
 import trimesh
 import yaml
 
+from primgrasp.hands import Hand, HandError, load_hand
 from primgrasp.typed import (
     DENSITIES,
     MATERIALS,
@@ -31,7 +32,6 @@ from primgrasp.typed import (
     PRIMITIVE_TYPES,
     QUATERNION_NORM_TOL,
 )
-from primgrasp.hands import Hand, HandError, load_hand
 from primgrasp.workcell import Workcell, parse_workcell, warn_overlaps
 
 SCENE_SCHEMA_VERSION = 1
