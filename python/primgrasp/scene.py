@@ -12,6 +12,7 @@ cone's base (radius) at z = -h/2; a sphere is centred.
 
 from __future__ import annotations
 
+import gc
 import math
 import re
 import warnings
@@ -24,10 +25,14 @@ import numpy as np
 import trimesh
 import yaml
 
+from primgrasp.excerpt import clip, excerpt
+from primgrasp.meshcheck import MeshFileError, check_mesh_file
 from primgrasp.typed import (
     DENSITIES,
     MATERIALS,
+    MAX_COORDINATE,
     MAX_FRICTION_EDGES,
+    MIN_SIZE,
     PRIMITIVE_TYPES,
     QUATERNION_NORM_TOL,
 )
@@ -45,6 +50,10 @@ HAND_LINKS: tuple[str, ...] = (
     "thumb.proximal",
     "thumb.distal",
 )
+
+
+# A mesh smaller than this (m) across is warned about: the Barrett hand's fingers are wider.
+SMALL_OBJECT: float = 0.005
 
 
 class SceneError(ValueError):
@@ -151,6 +160,10 @@ class _Reader:
         self.source = source
 
     def fail(self, where: str, msg: str) -> SceneError:
+        if len(msg) > 400:  # a value quoted in full somewhere: never echo megabytes
+            msg = msg[:300] + f"... ({len(msg)} characters)"
+        if len(where) > 200:  # (a mapping key of a megabyte)
+            where = where[:150] + "..."
         return SceneError(f"{self.source}: {where}: {msg}")
 
     def mapping(self, value: Any, where: str) -> Mapping[str, Any]:
@@ -160,26 +173,31 @@ class _Reader:
 
     def number(self, value: Any, where: str, *, positive: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.fail(where, f"expected a number, got {value!r}")
-        v = float(value)
+            raise self.fail(where, f"expected a number, got {excerpt(value)}")
+        try:
+            v = float(value)
+        except OverflowError:  # an integer beyond float range
+            raise self.fail(where, f"must be finite, got {excerpt(value)}") from None
         if not math.isfinite(v):
-            raise self.fail(where, f"must be finite, got {value!r}")
+            raise self.fail(where, f"must be finite, got {excerpt(value)}")
         if positive and v <= 0:
-            raise self.fail(where, f"must be > 0, got {value!r}")
+            raise self.fail(where, f"must be > 0, got {excerpt(value)}")
         return v
 
     def integer(self, value: Any, where: str) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise self.fail(where, f"expected an integer, got {value!r}")
+            raise self.fail(where, f"expected an integer, got {excerpt(value)}")
         if not -(2**31) <= value < 2**31:
-            raise self.fail(where, f"expected an integer of magnitude below 2^31, got {value}")
+            raise self.fail(
+                where, f"expected an integer of magnitude below 2^31, got {excerpt(value)}"
+            )
         return int(value)
 
     def vector(
         self, value: Any, n: int, where: str, *, positive: bool = False
     ) -> tuple[float, ...]:
         if not isinstance(value, Sequence) or isinstance(value, str) or len(value) != n:
-            raise self.fail(where, f"expected a list of {n} numbers, got {value!r}")
+            raise self.fail(where, f"expected a list of {n} numbers, got {excerpt(value)}")
         return tuple(
             self.number(v, f"{where}[{i}]", positive=positive) for i, v in enumerate(value)
         )
@@ -237,7 +255,9 @@ class _Reader:
         if "box_planes" in m:
             raw = m["box_planes"]
             if not isinstance(raw, Sequence) or isinstance(raw, str) or len(raw) != 3:
-                raise self.fail(f"{where}.box_planes", f"expected 3 odd integers, got {raw!r}")
+                raise self.fail(
+                    f"{where}.box_planes", f"expected 3 odd integers, got {excerpt(raw)}"
+                )
             bp = tuple(self.integer(v, f"{where}.box_planes[{i}]") for i, v in enumerate(raw))
             for i, v in enumerate(bp):
                 if v < 1 or v % 2 == 0:
@@ -250,7 +270,8 @@ class _Reader:
         ptype = m.get("type")
         if ptype not in PRIMITIVE_TYPES:
             raise self.fail(
-                f"{where}.type", f"expected one of {', '.join(PRIMITIVE_TYPES)}, got {ptype!r}"
+                f"{where}.type",
+                f"expected one of {', '.join(PRIMITIVE_TYPES)}, got {excerpt(ptype)}",
             )
         dims_fields = {"box": ("size",), "sphere": ("radius",)}.get(ptype, ("radius", "height"))
         self.unknown_keys(m, ("type", *dims_fields, "pose", "sampling"), where)
@@ -261,6 +282,13 @@ class _Reader:
             dims = self.vector(m["size"], 3, f"{where}.size", positive=True)
         else:
             dims = tuple(self.number(m[f], f"{where}.{f}", positive=True) for f in dims_fields)
+        for f, d in zip(("size",) * 3 if ptype == "box" else dims_fields, dims, strict=True):
+            if not MIN_SIZE <= d <= MAX_COORDINATE:
+                raise self.fail(
+                    f"{where}.{f}",
+                    f"expected {MIN_SIZE:g} m (the planner's 0.1 mm resolution) to"
+                    f" {MAX_COORDINATE:g} m, got {d:g} (are the units metres?)",
+                )
         pos, q = self.pose(m.get("pose"), f"{where}.pose")
         sampling = (
             self.sampling(m["sampling"], f"{where}.sampling", ptype) if "sampling" in m else None
@@ -276,41 +304,133 @@ def mass_properties(
     if cog is not None:
         c = tuple(float(v) for v in cog)
         return (c[0], c[1], c[2]), "given"
-    if mesh.is_watertight and mesh.volume > 0:
-        c = mesh.center_mass
-        return (float(c[0]), float(c[1]), float(c[2])), "volume"
-    areas = mesh.area_faces
-    centroid = (mesh.triangles_center * areas[:, None]).sum(axis=0) / areas.sum()
+    with np.errstate(all="ignore"):  # (trimesh divides by a zero volume before we test it)
+        if mesh.is_watertight and mesh.volume > 0:
+            c = mesh.center_mass
+            return (float(c[0]), float(c[1]), float(c[2])), "volume"
+        areas = mesh.area_faces
+        centroid = (mesh.triangles_center * areas[:, None]).sum(axis=0) / areas.sum()
     return (float(centroid[0]), float(centroid[1]), float(centroid[2])), "surface"
 
 
-def load_mesh(path: str | Path, *, scale: float = 1.0, source: str = "") -> trimesh.Trimesh:
+def _consistent_winding(mesh: trimesh.Trimesh) -> np.ndarray:
+    """The faces (m, 3) with each connected part wound consistently: every face turned to agree
+    with its neighbours across shared edges (breadth first from one face of the part), then the
+    part turned whole where most of its faces were turned."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import breadth_first_order, connected_components
+
+    faces = np.asarray(mesh.faces)
+    pairs = np.asarray(mesh.face_adjacency)
+    if len(pairs) == 0:
+        return faces
+    shared = np.asarray(mesh.face_adjacency_edges)
+
+    def forward(f: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        # True where the directed edge u -> v is one of the face's edges.
+        nxt = np.roll(f, -1, axis=1)
+        return np.any((f == u[:, None]) & (nxt == v[:, None]), axis=1)
+
+    u, v = shared[:, 0], shared[:, 1]
+    # Neighbours agree when they run their shared edge in opposite directions.
+    disagree = forward(faces[pairs[:, 0]], u, v) == forward(faces[pairs[:, 1]], u, v)
+    m = len(faces)
+    graph = coo_matrix(
+        (
+            np.ones(2 * len(pairs)),
+            (np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]]),
+        ),
+        shape=(m, m),
+    ).tocsr()
+    lookup = {(int(a), int(b)): bool(d) for (a, b), d in zip(pairs, disagree, strict=True)}
+    flip = np.zeros(m, dtype=bool)
+    n_parts, labels = connected_components(graph, directed=False)
+    for part in range(n_parts):
+        root = int(np.argmax(labels == part))
+        order, pred = breadth_first_order(graph, root, directed=False)
+        for node in order[1:]:
+            parent = int(pred[node])
+            key = (parent, int(node)) if (parent, int(node)) in lookup else (int(node), parent)
+            flip[node] = flip[parent] ^ lookup[key]
+        members = labels == part
+        if flip[members].sum() * 2 > members.sum():
+            flip[members] = ~flip[members]
+    out = faces.copy()
+    out[flip] = out[flip][:, ::-1]
+    return out
+
+
+def load_mesh(
+    path: str | Path, *, scale: float = 1.0, source: str = "", scale_field: str = "scale"
+) -> trimesh.Trimesh:
     """Load a triangle mesh (OBJ, STL, PLY, OFF, GLB, ... through trimesh), scaled to metres.
 
-    Raises SceneError naming the file and the reason when it cannot be read or has no triangles.
+    Raises SceneError naming the file and the reason when it cannot be read, has no triangles,
+    is broken in a way trimesh would accept in silence (an OBJ vertex of nan or inf, a face
+    index 0, a PLY header counting more elements than the file holds: see
+    :mod:`primgrasp.meshcheck`), or is, after ``scale`` (named ``scale_field`` in the error),
+    smaller than 0.1 mm across or has a vertex beyond 10 km of the origin. Faces wound against
+    their neighbours, or a closed mesh wound inside out, are turned, with a warning.
     """
     p = Path(path)
     prefix = f"{source}: " if source else ""
     if not p.is_file():
         raise SceneError(f"{prefix}{p}: mesh file not found")
     try:
-        mesh = trimesh.load(p, force="mesh", process=True)
+        check_mesh_file(p)
+    except MeshFileError as e:
+        raise SceneError(f"{prefix}{p}: broken mesh: {e}") from e
+    except OSError as e:
+        raise SceneError(f"{prefix}{p}: cannot read: {e.strerror or e}") from e
+    try:
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)
+            mesh = trimesh.load(p, force="mesh", process=True)
     except Exception as e:  # trimesh raises many types; report them all with the file
-        raise SceneError(f"{prefix}{p}: cannot load mesh: {e}") from e
+        raise SceneError(f"{prefix}{p}: cannot load mesh: {excerpt(str(e), 200)}") from e
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
         raise SceneError(f"{prefix}{p}: cannot load mesh: no triangles found")
-    if not mesh.area > 0:
-        raise SceneError(f"{prefix}{p}: the mesh has no triangle with an area")
-    if mesh.is_watertight and mesh.volume < 0:
-        # Closed but wound inside out (as some exporters write): every normal would point into
-        # the solid and every hand start would read as inside it.
-        mesh.invert()
-        warnings.warn(
-            f"{prefix}{p}: the faces are wound inside out (negative volume); turned them",
-            stacklevel=2,
-        )
+    if not np.all(np.isfinite(mesh.vertices)):
+        raise SceneError(f"{prefix}{p}: broken mesh: a vertex is not finite (nan or inf)")
+    with np.errstate(all="ignore"):
+        if not mesh.area > 0:
+            raise SceneError(f"{prefix}{p}: the mesh has no triangle with an area")
+        before = np.array(mesh.faces)
+        rewound = not mesh.is_winding_consistent
+        if rewound:
+            mesh = trimesh.Trimesh(mesh.vertices, _consistent_winding(mesh), process=False)
+        if mesh.is_watertight and mesh.volume < 0:
+            # Closed but wound inside out (as some exporters write): every normal would point
+            # into the solid and every hand start would read as inside it.
+            mesh.invert()
+            if not rewound:
+                warnings.warn(
+                    f"{prefix}{p}: the faces are wound inside out (negative volume); turned them",
+                    stacklevel=2,
+                )
+        if rewound:
+            turned = int(np.any(np.asarray(mesh.faces) != before, axis=1).sum())
+            warnings.warn(
+                f"{prefix}{p}: {turned} of {len(before)} faces were wound against their"
+                " neighbours; turned them to match",
+                stacklevel=2,
+            )
     if scale != 1.0:
         mesh.apply_scale(scale)
+    after = f" after {scale_field} {scale:g}" if scale != 1.0 else ""
+    far = np.abs(np.asarray(mesh.vertices)).max(axis=1)
+    if not np.all(far <= MAX_COORDINATE):
+        i = int(np.argmax(~(far <= MAX_COORDINATE)))
+        raise SceneError(
+            f"{prefix}{p}: vertex {i} lies {far[i]:.3g} m from the origin{after}; the planner"
+            f" accepts vertices within {MAX_COORDINATE:g} m (is {scale_field} right?)"
+        )
+    extent = float(np.ptp(np.asarray(mesh.vertices), axis=0).max())
+    if not extent >= MIN_SIZE:
+        raise SceneError(
+            f"{prefix}{p}: the mesh is {extent:.3g} m across{after}, below the planner's"
+            f" {MIN_SIZE:g} m resolution (is {scale_field} right?)"
+        )
     return mesh
 
 
@@ -324,8 +444,8 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
         "",
     )
     version = top.get("schema_version", SCENE_SCHEMA_VERSION)
-    if version != SCENE_SCHEMA_VERSION:
-        raise r.fail("schema_version", f"expected {SCENE_SCHEMA_VERSION}, got {version!r}")
+    if type(version) is not int or version != SCENE_SCHEMA_VERSION:  # (true == 1 in Python)
+        raise r.fail("schema_version", f"expected {SCENE_SCHEMA_VERSION}, got {excerpt(version)}")
     if "object" not in top:
         raise r.fail("object", "required")
     o = r.mapping(top["object"], "object")
@@ -355,9 +475,10 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
     if "example" in o:
         from primgrasp.examples import EXAMPLES, example_object
 
-        if o["example"] not in EXAMPLES:
+        if not isinstance(o["example"], str) or o["example"] not in EXAMPLES:
             raise r.fail(
-                "object.example", f"expected one of {', '.join(EXAMPLES)}, got {o['example']!r}"
+                "object.example",
+                f"expected one of {', '.join(EXAMPLES)}, got {excerpt(o['example'])}",
             )
         for key in ("scale", "density"):
             if key in o:
@@ -368,18 +489,20 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
     else:
         scale = r.number(o.get("scale", 1.0), "object.scale", positive=True)
         if not isinstance(o["mesh"], str):
-            raise r.fail("object.mesh", f"expected a file path, got {o['mesh']!r}")
+            raise r.fail("object.mesh", f"expected a file path, got {excerpt(o['mesh'])}")
         mesh_path = (base / o["mesh"]).resolve()
-        mesh = load_mesh(mesh_path, scale=scale, source=f"{source}: object.mesh")
+        mesh = load_mesh(
+            mesh_path, scale=scale, source=f"{source}: object.mesh", scale_field="object.scale"
+        )
         mesh_source = str(mesh_path)
     name = o.get("name", example.name if example else Path(str(o.get("mesh", "object"))).stem)
     if not isinstance(name, str):
-        raise r.fail("object.name", f"expected a string, got {name!r}")
+        raise r.fail("object.name", f"expected a string, got {excerpt(name)}")
     material = o.get("material", example.material if example else None)
     if not isinstance(material, str) or not material:
         raise r.fail(
             "object.material",
-            f"expected a material name such as glass or plastic, got {material!r}",
+            f"expected a material name such as glass or plastic, got {excerpt(material)}",
         )
     if "primitives" in o:
         raw = o["primitives"]
@@ -424,7 +547,7 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
     mats: dict[str, str] = {"*": h.get("material", "plastic")}
     if not isinstance(mats["*"], str):
         raise r.fail("hand.material", f"expected a material name, got {mats['*']!r}")
-    for link, m in r.mapping(h.get("materials", {}) or {}, "hand.materials").items():
+    for link, m in r.mapping(_or_default(h, "materials", {}), "hand.materials").items():
         if link not in HAND_LINKS:
             raise r.fail(
                 f"hand.materials.{link}", f"unknown link; expected one of {', '.join(HAND_LINKS)}"
@@ -437,25 +560,37 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
     raw_f = _or_default(top, "friction", [])
     if not isinstance(raw_f, Sequence) or isinstance(raw_f, str):
         raise r.fail("friction", "expected a list of [material, material, mu]")
+    first_at: dict[frozenset[str], int] = {}  # each pair, unordered: where it was first given
     for i, item in enumerate(raw_f):
         if not isinstance(item, Sequence) or isinstance(item, str) or len(item) != 3:
-            raise r.fail(f"friction[{i}]", f"expected [material, material, mu], got {item!r}")
+            raise r.fail(
+                f"friction[{i}]", f"expected [material, material, mu], got {excerpt(item)}"
+            )
         a, b, mu = item
         if not isinstance(a, str) or not isinstance(b, str):
-            raise r.fail(f"friction[{i}]", f"material names must be strings, got {a!r}, {b!r}")
+            raise r.fail(
+                f"friction[{i}]",
+                f"material names must be strings, got {excerpt(a, 40)}, {excerpt(b, 40)}",
+            )
         mu_v = r.number(mu, f"friction[{i}][2]")
         if mu_v < 0:
-            raise r.fail(f"friction[{i}][2]", f"must be >= 0, got {mu!r}")
-        for j, (a0, b0, _) in enumerate(pairs):
-            if {a0, b0} == {a, b}:
-                raise r.fail(f"friction[{i}]", f"the pair ({a}, {b}) is already in friction[{j}]")
+            raise r.fail(f"friction[{i}][2]", f"must be >= 0, got {mu_v:g}")
+        key = frozenset((a, b))
+        if key in first_at:
+            raise r.fail(
+                f"friction[{i}]",
+                f"the pair ({clip(a)}, {clip(b)}) is already in friction[{first_at[key]}]",
+            )
+        first_at[key] = i
         pairs.append((a, b, mu_v))
 
     p = r.mapping(_or_default(top, "planner", {}), "planner")
     r.unknown_keys(p, ("density", "friction_edges"), "planner")
     density = p.get("density", "default")
     if density not in DENSITIES:
-        raise r.fail("planner.density", f"expected one of {', '.join(DENSITIES)}, got {density!r}")
+        raise r.fail(
+            "planner.density", f"expected one of {', '.join(DENSITIES)}, got {excerpt(density)}"
+        )
     edges = r.integer(p.get("friction_edges", 8), "planner.friction_edges")
     if not 3 <= edges <= MAX_FRICTION_EDGES:
         raise r.fail("planner.friction_edges", f"expected 3 to {MAX_FRICTION_EDGES}, got {edges}")
@@ -479,6 +614,13 @@ def _warn_if_implausible(
     millimetres, primitives or a centre of gravity away from the mesh."""
     lo, hi = mesh.bounds
     size = float((hi - lo).max())
+    if size < SMALL_OBJECT:
+        warnings.warn(
+            f"{source}: object.mesh: the mesh is {size:.3g} m across, smaller than the hand can"
+            f" grasp ({SMALL_OBJECT:g} m); most candidates will start in collision or find no"
+            " contact: is object.scale right?",
+            stacklevel=3,
+        )
     if size > 2.0:
         warnings.warn(
             f"{source}: object.mesh: the mesh is {size:.3g} m across; if it is in millimetres,"
@@ -524,8 +666,8 @@ def _check_materials(
         if m not in MATERIALS and m not in in_pairs:
             raise r.fail(
                 where,
-                f"unknown material {m!r}: expected one of {', '.join(MATERIALS)}, or a material"
-                " given friction coefficients under 'friction'",
+                f"unknown material {excerpt(m)}: expected one of {', '.join(MATERIALS)}, or a"
+                " material given friction coefficients under 'friction'",
             )
     by_bodies = {m for _, m in used}
     for i, (a, b, _) in enumerate(pairs):
@@ -533,15 +675,75 @@ def _check_materials(
             if m not in MATERIALS and m not in by_bodies:
                 raise r.fail(
                     f"friction[{i}]",
-                    f"material {m!r} is neither built in ({', '.join(MATERIALS)}) nor used by"
-                    " the object, the hand or an obstacle",
+                    f"material {excerpt(m)} is neither built in ({', '.join(MATERIALS)}) nor used"
+                    " by the object, the hand or an obstacle",
                 )
 
 
-class _SceneLoader(yaml.SafeLoader):
-    """PyYAML's safe loader with two YAML 1.2 rules that PyYAML (YAML 1.1) lacks: ``1e-3`` is a
-    number, not the string "1e-3", and a key given twice in one mapping is an error rather than
-    the last one silently winning."""
+#: How deeply a scene file's collections may nest (a scene needs 6 levels).
+MAX_YAML_DEPTH: int = 64
+#: How many nodes YAML aliases may add to a scene file when expanded (``*anchor`` copies its
+#: anchor's whole subtree): ample for reusing a pose or a sampling block, and a bound on the
+#: "billion laughs" alias bomb (nine levels of ``&aN [*aN-1, ...]`` expand to 10^9 nodes).
+MAX_YAML_ALIAS_NODES: int = 100_000
+
+# The YAML 1.1 types PyYAML resolves that YAML 1.2's core schema does not have, or has with
+# other rules: sexagesimal ``1:30`` (90), octal ``010`` (8), ``1_2e-2`` (0.12), ``yes``/``on``
+# (true), dates, ``=``. They are replaced below by the YAML 1.2 core schema's resolvers.
+_YAML11_TAGS = {
+    "tag:yaml.org,2002:bool",
+    "tag:yaml.org,2002:int",
+    "tag:yaml.org,2002:float",
+    "tag:yaml.org,2002:timestamp",
+    "tag:yaml.org,2002:value",
+}
+
+
+def _yaml12_int(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> int:
+    v = str(loader.construct_scalar(node))
+    if v.startswith("0o"):
+        return int(v[2:], 8)
+    if v.startswith("0x"):
+        return int(v[2:], 16)
+    return int(v, 10)  # (leading zeros are decimal: 010 is ten)
+
+
+def _yaml12_float(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> float:
+    v = str(loader.construct_scalar(node)).lower()
+    if v.endswith(".inf"):
+        return float("-inf") if v.startswith("-") else float("inf")
+    if v == ".nan":
+        return float("nan")
+    if "_" in v:  # (Python's float() reads underscores; YAML 1.2 does not)
+        raise ValueError(f"could not convert string to float: {excerpt(v)}")
+    return float(v)
+
+
+def _yaml12_bool(loader: yaml.SafeLoader, node: yaml.ScalarNode) -> bool:
+    return str(loader.construct_scalar(node)).lower() == "true"
+
+
+# libyaml's parser where PyYAML has it (four times faster, and it bounds nesting at 1000
+# levels itself), else PyYAML's own (whose recursion the caller's RecursionError catches).
+_SafeLoaderBase: type = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _SceneLoader(_SafeLoaderBase):  # type: ignore[misc, valid-type]
+    """PyYAML's safe loader read as YAML 1.2 (core schema) where PyYAML follows YAML 1.1:
+    ``1e-3`` is a number, ``1:30``, ``1_2e-2`` and ``yes`` are strings and ``010`` is ten;
+    a key given twice in one mapping is an error rather than the last one silently winning;
+    and the document is bounded: nesting deeper than ``MAX_YAML_DEPTH`` or aliases that
+    expand to more than ``MAX_YAML_ALIAS_NODES`` extra nodes are errors."""
+
+    yaml_implicit_resolvers: dict[Any, list[tuple[str, re.Pattern[str]]]] = {  # noqa: RUF012
+        first: [(tag, rx) for tag, rx in resolvers if tag not in _YAML11_TAGS]
+        for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+    }
+
+    def get_single_node(self) -> yaml.Node | None:
+        node = super().get_single_node()
+        _check_document_size(node)
+        return node
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
         first: dict[Any, int] = {}
@@ -557,18 +759,86 @@ class _SceneLoader(yaml.SafeLoader):
                 raise yaml.constructor.ConstructorError(
                     None,
                     None,
-                    f"key {key!r} given twice (first on line {first[key] + 1})",
+                    f"key {excerpt(key)} given twice (first on line {first[key] + 1})",
                     key_node.start_mark,
                 )
             first[key] = key_node.start_mark.line
         return super().construct_mapping(node, deep=deep)
 
 
+def _check_document_size(root: yaml.Node | None) -> None:
+    """Refuse a composed document nested deeper than ``MAX_YAML_DEPTH``, or whose aliases
+    expand to more than ``MAX_YAML_ALIAS_NODES`` nodes beyond the document's own, or refer to
+    an enclosing anchor (a cycle). An alias is the very node of its anchor, so the document is
+    a graph; its expanded size is counted over that graph, each node once (linear in the file,
+    whatever the expansion), without recursion."""
+    if root is None or isinstance(root, yaml.ScalarNode):
+        return
+    size: dict[int, int] = {}  # collection node -> its expanded node count
+    distinct = 0  # nodes in the document itself (a scalar alias is counted where it is)
+    open_nodes: set[int] = set()
+    stack: list[tuple[yaml.Node, int]] = [(root, 1)]
+    while stack:
+        node, depth = stack[-1]
+        k = id(node)
+        if k in size:
+            stack.pop()
+            continue
+        kids = (
+            node.value
+            if isinstance(node, yaml.SequenceNode)
+            else [c for kv in node.value for c in kv]
+        )
+        if k not in open_nodes:
+            if depth > MAX_YAML_DEPTH:
+                raise yaml.composer.ComposerError(
+                    None, None, f"nested deeper than {MAX_YAML_DEPTH} levels", node.start_mark
+                )
+            open_nodes.add(k)
+            pending = [c for c in kids if not isinstance(c, yaml.ScalarNode) and id(c) not in size]
+            if any(id(c) in open_nodes for c in pending):
+                raise yaml.composer.ComposerError(
+                    None, None, "an alias refers to an anchor that contains it", node.start_mark
+                )
+            if pending:
+                stack.extend((c, depth + 1) for c in pending)
+                continue
+        stack.pop()
+        open_nodes.discard(k)
+        scalars = sum(1 for c in kids if isinstance(c, yaml.ScalarNode))
+        size[k] = 1 + scalars + sum(size[id(c)] for c in kids if not isinstance(c, yaml.ScalarNode))
+        distinct += 1 + scalars
+    extra = size[id(root)] - distinct
+    if extra > MAX_YAML_ALIAS_NODES:
+        raise yaml.composer.ComposerError(
+            None,
+            None,
+            f"aliases expand to {extra} more nodes, beyond the limit of {MAX_YAML_ALIAS_NODES}",
+            root.start_mark,
+        )
+
+
+_SceneLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:bool",
+    re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
+    list("tTfF"),
+)
+_SceneLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:int",
+    re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$"),
+    list("-+0123456789"),
+)
 _SceneLoader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9][0-9_]*)[eE][-+]?[0-9]+$"),
+    re.compile(
+        r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+        r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"
+    ),
     list("-+0123456789."),
 )
+_SceneLoader.add_constructor("tag:yaml.org,2002:int", _yaml12_int)
+_SceneLoader.add_constructor("tag:yaml.org,2002:float", _yaml12_float)
+_SceneLoader.add_constructor("tag:yaml.org,2002:bool", _yaml12_bool)
 
 
 def load_scene(path: str | Path) -> Scene:
@@ -580,14 +850,21 @@ def load_scene(path: str | Path) -> Scene:
         text = p.read_text(encoding="utf-8")
     except UnicodeDecodeError as e:
         raise SceneError(f"{p}: not a text scene file (UTF-8): {e.reason} at byte {e.start}") from e
+    collecting = gc.isenabled()
+    gc.disable()  # (a large file is millions of new objects and no cycles: 2.5x faster)
     try:
         doc = yaml.load(text, Loader=_SceneLoader)  # a SafeLoader subclass
+    except RecursionError as e:  # (MAX_YAML_DEPTH should come first; this is a backstop)
+        raise SceneError(f"{p}: not valid YAML: nested too deeply") from e
     except ValueError as e:  # a scalar the resolvers took for a number that is not one
-        raise SceneError(f"{p}: not valid YAML: {e}") from e
+        raise SceneError(f"{p}: not valid YAML: {excerpt(str(e), 200)}") from e
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "?"
         raise SceneError(f"{p}: {where}: not valid YAML: {getattr(e, 'problem', e)}") from e
+    finally:
+        if collecting:
+            gc.enable()
     return scene_from_dict(doc, source=str(p), base_dir=p.parent)
 
 
@@ -602,7 +879,7 @@ def example_scene(name: str) -> Scene:
         return scene_from_dict(workcell_doc(name, bounds), source=f"example:{name}")
     if name not in EXAMPLES:
         names = ", ".join((*EXAMPLES, *WORKCELL_EXAMPLES))
-        raise SceneError(f"example: expected one of {names}, got {name!r}")
+        raise SceneError(f"example: expected one of {names}, got {excerpt(name)}")
     return scene_from_dict({"object": {"example": name}}, source=f"example:{name}")
 
 

@@ -41,3 +41,9 @@ MAX_THREADS: int = 1024
 # How far from 1 a quaternion's norm may be before it is refused (it is then normalised):
 # enough for values written with four decimals, such as (0.7071, 0.7071, 0, 0).
 QUATERNION_NORM_TOL: float = 1e-3
+# The largest coordinate (m) the core accepts for vertices and positions (MAX_COORDINATE in the
+# bindings): 10 km, far beyond any workcell.
+MAX_COORDINATE: float = 1e4
+# The smallest size (m) of a mesh or a primitive: the planner's approach gap, 0.1 mm; anything
+# smaller is a unit slip (a mesh in km, a scale of 1e-30), not an object a hand can grasp.
+MIN_SIZE: float = 1e-4

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import trimesh
 
+from primgrasp.excerpt import excerpt
 from primgrasp.winding import winding_numbers
 
 if TYPE_CHECKING:
@@ -119,10 +120,13 @@ def _shape_mesh(
     from primgrasp.scene import load_mesh
 
     if not isinstance(m["mesh"], str):
-        raise r.fail(f"{where}.mesh", f"expected a file path, got {m['mesh']!r}")
+        raise r.fail(f"{where}.mesh", f"expected a file path, got {excerpt(m['mesh'])}")
     scale = r.number(m.get("scale", 1.0), f"{where}.scale", positive=True)
     return load_mesh(
-        (base / m["mesh"]).resolve(), scale=scale, source=f"{r.source}: {where}.mesh"
+        (base / m["mesh"]).resolve(),
+        scale=scale,
+        source=f"{r.source}: {where}.mesh",
+        scale_field=f"{where}.scale",
     ), kind
 
 
@@ -177,7 +181,8 @@ def parse_workcell(r: _Reader, top: dict[str, Any], obj: dict[str, Any], base: P
     """Read ``object.pose``, ``obstacles``, ``table`` and ``arm`` from a scene document."""
     opos, oq = r.pose(obj.get("pose"), "object.pose")
     obstacles: list[Obstacle] = []
-    raw = top.get("obstacles", []) or []
+    raw = top.get("obstacles")
+    raw = [] if raw is None else raw  # (``obstacles:`` with nothing after it)
     if not isinstance(raw, list):
         raise r.fail("obstacles", "expected a list of obstacles")
     for i, item in enumerate(raw):
@@ -202,7 +207,7 @@ def parse_workcell(r: _Reader, top: dict[str, Any], obj: dict[str, Any], base: P
         thickness = r.number(t.get("thickness", 0.04), "table.thickness", positive=True)
         material = t.get("material", "wood")
         if not isinstance(material, str):
-            raise r.fail("table.material", f"expected a material name, got {material!r}")
+            raise r.fail("table.material", f"expected a material name, got {excerpt(material)}")
         obstacles.append(
             table_obstacle(height, (size[0], size[1]), (centre[0], centre[1]), thickness, material)
         )
@@ -212,7 +217,7 @@ def parse_workcell(r: _Reader, top: dict[str, Any], obj: dict[str, Any], base: P
         r.unknown_keys(a, ("name", "base"), "arm")
         name = a.get("name", "puma560")
         if name not in ARMS:
-            raise r.fail("arm.name", f"expected one of {', '.join(ARMS)}, got {name!r}")
+            raise r.fail("arm.name", f"expected one of {', '.join(ARMS)}, got {excerpt(name)}")
         apos, aq = r.pose(a.get("base"), "arm.base")
         arm = Arm(name, apos, aq)
     return Workcell(opos, oq, tuple(obstacles), arm)
