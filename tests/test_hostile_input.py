@@ -4,6 +4,9 @@ or time, or a silently wrong reading."""
 
 from __future__ import annotations
 
+import copy
+import json
+import math
 import time
 import warnings
 from pathlib import Path
@@ -12,7 +15,9 @@ import pytest
 from typer.testing import CliRunner
 
 import primgrasp as pg
+from primgrasp import gws
 from primgrasp.cli import app
+from primgrasp.results import load_results
 from primgrasp.scene import MAX_YAML_ALIAS_NODES, SceneError, load_scene
 
 runner = CliRunner()
@@ -85,6 +90,12 @@ def scene_error(folder: Path, text: str, *needles: str, mesh: str = BOX_OBJ) -> 
 def test_deeply_nested_scene_is_a_one_line_error(tmp_path: Path) -> None:
     scene_error(tmp_path, "object: " + "[" * 3000 + "]" * 3000, "nest")
     scene_error(tmp_path, "object: " + "[" * 100 + "]" * 100, "nested deeper than 64 levels")
+
+
+def test_deeply_nested_results_file_is_a_one_line_error(tmp_path: Path) -> None:
+    p = tmp_path / "deep.json"
+    p.write_text("[" * 100_000 + "]" * 100_000)
+    one_line_error(["show", str(p)], str(p), "nested too deeply")
 
 
 # 2. Alias bombs and huge values
@@ -310,3 +321,113 @@ def test_empty_hand_materials_and_obstacles_are_still_empty(tmp_path: Path) -> N
     assert dict(s.hand_materials) == {"*": "plastic"} and not s.workcell.obstacles
     assert pg.example_scene("mug").object.name == "mug"
 
+
+# 8. Results files are validated on load
+
+
+@pytest.fixture(scope="module")
+def results_doc(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    folder = tmp_path_factory.mktemp("results")
+    p = write_scene(folder)
+    out = folder / "results.json"
+    r = runner.invoke(app, ["plan", str(p), "--quiet", "--threads", "1", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    return json.loads(out.read_text())
+
+
+def _set(doc: dict, path: str, value: object) -> dict:
+    d = copy.deepcopy(doc)
+    *head, last = path.split(".")
+    node = d
+    for k in head:
+        node = node[int(k)] if isinstance(node, list) else node[k]
+    if isinstance(node, list):
+        node[int(last)] = value
+    else:
+        node[last] = value
+    return d
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "needle"),
+    [
+        ("grasps.0.quality", math.nan, "grasps[0].quality: expected a finite number, got nan"),
+        ("grasps.0.quality", -0.5, "grasps[0].quality: expected a number >= 0, got -0.5"),
+        ("grasps.1.quality", 9.0, "grasps[1].quality: 9 is above grasps[0]'s"),
+        ("grasps.0.contacts", [], "grasps[0].contacts: expected at least one contact"),
+        ("grasps.0.contacts.0.point", [math.nan, 0, 0], "contacts[0].point[0]: expected a finite"),
+        ("grasps.0.contacts.0.point", [0, 0], "contacts[0].point: expected a list of 3 finite"),
+        ("grasps.0.contacts.0.normal", [0, 0, 0], "contacts[0].normal: expected a unit vector"),
+        ("grasps.0.pose.wxyz", [0, 0, 0, 0], "grasps[0].pose.wxyz: expected a unit quaternion"),
+        ("grasps.0.candidate", 10**6, "grasps[0].candidate: expected 0.."),
+        ("grasps.0.joints", [], "grasps[0].joints: expected an object, got a list"),
+        ("schema_version", True, "schema_version: expected 1, got True"),
+        ("summary.tested", -1, "summary.tested: expected a count"),
+        ("summary.seconds", math.inf, "summary.seconds: expected a finite number, got inf"),
+        ("candidates.0.outcome", "great", "candidates[0].outcome: expected one of ok,"),
+        ("candidates.0.start.approach", [0, 0, 2], "candidates[0].start.approach: expected a unit"),
+        ("scene.object", [], "scene.object: expected an object, got a list"),
+        ("scene.object.cog", [1, 2], "scene.object.cog: expected a list of 3"),
+        ("scene.planner.friction_edges", 2, "scene.planner.friction_edges: expected an integer"),
+        ("scene.quality", "best", "scene.quality: expected one of epsilon_l1"),
+    ],
+)
+@pytest.mark.parametrize("command", ["show", "gws", "report"])
+def test_bad_results_files_are_one_line_errors(
+    tmp_path: Path, results_doc: dict, path: str, value: object, needle: str, command: str
+) -> None:
+    p = tmp_path / "bad.json"
+    p.write_text(json.dumps(_set(results_doc, path, value)))
+    args = [command, str(p)] + (["-o", str(tmp_path / "out")] if command != "show" else [])
+    one_line_error(args, f"{p}: ", needle)
+
+
+def test_a_valid_results_file_still_loads(tmp_path: Path, results_doc: dict) -> None:
+    p = tmp_path / "ok.json"
+    p.write_text(json.dumps(results_doc))
+    r = runner.invoke(app, ["show", str(p)])
+    assert r.exit_code == 0, r.output
+    assert len(load_results(p).grasps) == len(results_doc["grasps"])
+
+
+# 12. Results files record every setting that decides a number
+
+
+@pytest.mark.parametrize(
+    ("planner", "flags"),
+    [
+        ("{density: coarse, friction_edges: 16}", []),
+        ("{density: coarse}", ["--quality", "volume"]),
+        ("{density: coarse, friction_edges: 5}", ["--quality", "epsilon_linf"]),
+    ],
+)
+def test_gws_reproduces_the_recorded_quality(tmp_path: Path, planner: str, flags: list) -> None:
+    p = write_scene(tmp_path, SCENE.replace("{density: coarse}", planner))
+    out = tmp_path / "results.json"
+    args = ["plan", str(p), "--quiet", "--threads", "1", "--out", str(out), *flags]
+    assert runner.invoke(app, args).exit_code == 0
+    doc = json.loads(out.read_text())
+    rec = doc["scene"]["planner"]
+    assert rec["friction_edges"] == load_scene(p).friction_edges
+    assert rec["quality"] == (flags[1] if flags else "epsilon_l1")
+    assert rec["primgrasp_version"] == pg.__version__ and rec["torque_scale"] > 0
+    result = load_results(out)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no "the results say ..." warning
+        for g in result.grasps[:3]:
+            gws.grasp_wrench_space(result, g)
+    r = runner.invoke(app, ["gws", str(out), "-o", str(tmp_path / "gws.png")])
+    assert r.exit_code == 0 and "results say" not in r.output, r.output
+
+
+def test_old_results_without_settings_keep_the_defaults(tmp_path: Path, results_doc: dict) -> None:
+    old = copy.deepcopy(results_doc)
+    del old["scene"]["planner"]
+    old["scene"]["object"]["mesh"] = str(tmp_path / "box.obj")
+    write_scene(tmp_path)
+    p = tmp_path / "old.json"
+    p.write_text(json.dumps(old))
+    result = load_results(p)
+    assert gws.recorded_settings(result) == (8, None, "epsilon_l1")
+    space = gws.grasp_wrench_space(result, result.grasps[0])
+    assert space.epsilon == pytest.approx(result.grasps[0].quality, rel=1e-6)

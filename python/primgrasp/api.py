@@ -171,7 +171,18 @@ def plan(
             " span",
             stacklevel=2,
         )
-    return from_core(raw, {**scene_summary(scene), "quality": quality})
+    # Every setting that decides a number in the results, so that readers (gws, the viewer,
+    # the report) recompute the wrench space the planner scored: the core's torque scale is
+    # the largest distance from the centre of gravity to a mesh vertex.
+    torque_scale = float(np.linalg.norm(v - np.asarray(o.cog), axis=1).max())
+    planner = {
+        "density": dens,
+        "friction_edges": edges,
+        "quality": quality,
+        "torque_scale": torque_scale,
+        "primgrasp_version": _core.__version__,
+    }
+    return from_core(raw, {**scene_summary(scene), "quality": quality, "planner": planner})
 
 
 def generate_candidates(scene: Scene, *, density: Density | None = None) -> list[dict[str, Any]]:

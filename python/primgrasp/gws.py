@@ -215,22 +215,44 @@ def contact_wrench_space(
     return wrench_space(w, center=center, max_radius=max_radius)
 
 
+def recorded_settings(result: PlanResult) -> tuple[int, float | None, str]:
+    """The settings a plan recorded that decide its quality numbers: friction-pyramid edges,
+    the torque scale (m; None when not recorded) and the quality measure, from
+    ``scene.planner`` (with ``scene.quality``); results written before they were recorded get
+    the planner's defaults then: 8 edges, the measure ``epsilon_l1``."""
+    planner = result.scene.get("planner") or {}
+    edges = int(planner.get("friction_edges", 8))
+    scale = planner.get("torque_scale")
+    measure = str(planner.get("quality", result.scene.get("quality", "epsilon_l1")))
+    return edges, None if scale is None else float(scale), measure
+
+
 def grasp_wrench_space(
     result: PlanResult,
     grasp: Grasp,
     *,
     mesh: trimesh.Trimesh | None = None,
-    edges: int = 8,
+    edges: int | None = None,
 ) -> WrenchSpace:
     """The wrench space of a grasp of a plan result, as the planner scored it: the contacts on
     the object (not those on workcell obstacles), torques about ``result.scene["object"]["cog"]``
-    divided by the largest distance from it to the object mesh (loaded from the results' scene
-    unless ``mesh`` is given), ``edges``-sided friction pyramids."""
-    from primgrasp.viewer.model import object_mesh
+    divided by the recorded torque scale (``scene.planner.torque_scale``; for older results,
+    the largest distance from the centre of gravity to the object mesh, loaded from the
+    results' scene unless ``mesh`` is given), friction pyramids of the recorded
+    ``friction_edges`` (8 for older results) unless ``edges`` is given.
 
+    The grasp's recorded quality is recomputed by the recorded measure (``epsilon_l1``,
+    ``epsilon_linf``, ``volume``...; see :func:`recorded_settings`) and a warning is given
+    when it differs."""
+    rec_edges, scale, measure = recorded_settings(result)
+    edges = rec_edges if edges is None else edges
     cog = np.asarray(result.scene.get("object", {}).get("cog", (0.0, 0.0, 0.0)), dtype=float)
-    m = mesh if mesh is not None else object_mesh(result)
-    r = object_max_radius(m, cog)
+    if scale is None:
+        from primgrasp.viewer.model import object_mesh
+
+        m = mesh if mesh is not None else object_mesh(result)
+        scale = object_max_radius(m, cog)
+    r = scale
     on_object = [c for c in grasp.contacts if c.body in ("object", "")]
     if not on_object:
         return wrench_space(np.zeros((0, 6)), center=cog, max_radius=r)
@@ -238,9 +260,13 @@ def grasp_wrench_space(
     n = np.array([c.normal for c in on_object], dtype=np.float64)
     mu = np.array([c.friction for c in on_object], dtype=np.float64)
     space = contact_wrench_space(p, n, mu, cog, r, edges)
-    if abs(space.epsilon - grasp.quality) > 1e-6 * max(1.0, grasp.quality):
+    if measure in ("epsilon_l1", "epsilon_l1_full_hull"):
+        value = space.epsilon
+    else:
+        value = quality.grasp_quality(p, n, mu, cog, r, edges, measure=measure)  # type: ignore[arg-type]
+    if abs(value - grasp.quality) > 1e-6 * max(1.0, grasp.quality):
         warnings.warn(
-            f"grasp {grasp.candidate}: the wrench space gives epsilon {space.epsilon:.6g}, the "
+            f"grasp {grasp.candidate}: the wrench space gives {measure} {value:.6g}, the "
             f"results say {grasp.quality:.6g} (another mesh, scale or friction_edges?)",
             stacklevel=2,
         )

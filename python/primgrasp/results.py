@@ -7,12 +7,18 @@ and bump ``SCHEMA_VERSION`` on any incompatible change. Units: metres, radians; 
 
 from __future__ import annotations
 
+import gc
 import json
+import math
 import os
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from primgrasp.excerpt import clip, excerpt
+from primgrasp.quality import MEASURES
+from primgrasp.typed import MAX_FRICTION_EDGES, OUTCOMES
 
 SCHEMA_VERSION = 1
 
@@ -206,43 +212,251 @@ def from_core(raw: dict[str, Any], scene: dict[str, Any]) -> PlanResult:
     return PlanResult(grasps, tuple(cands), summary, scene)
 
 
-def from_dict(doc: dict[str, Any], *, source: str = "<dict>") -> PlanResult:
-    """Parse a results document written by ``PlanResult.to_dict``."""
-    try:
-        if not isinstance(doc, dict):
-            raise TypeError(f"expected a JSON object at the top, got {type(doc).__name__}")
-        version = doc["schema_version"]
-        if version != SCHEMA_VERSION:
-            raise ResultsError(
-                f"{source}: schema_version: expected {SCHEMA_VERSION}, got {version!r}"
+class _Check:
+    """Field-precise validation of a results document: every error is one line naming the file
+    and the field (``results.json: grasps[0].contacts[1].point: expected 3 finite numbers``)."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, where: str, msg: str) -> ResultsError:
+        return ResultsError(f"{self.source}: {where}: {msg}")
+
+    def mapping(self, d: Any, where: str) -> dict[str, Any]:
+        if not isinstance(d, dict):
+            raise self.fail(where, f"expected an object, got {_kind(d)}")
+        return d
+
+    def field(self, d: dict[str, Any], key: str, where: str) -> Any:
+        if key not in d:
+            raise self.fail(f"{where}.{key}" if where else key, "required")
+        return d[key]
+
+    def list(self, v: Any, where: str) -> list[Any]:
+        if not isinstance(v, list):
+            raise self.fail(where, f"expected a list, got {_kind(v)}")
+        return v
+
+    def number(self, v: Any, where: str, *, low: float | None = None, above: bool = False) -> float:
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            raise self.fail(where, f"expected a number, got {excerpt(v)}")
+        try:
+            x = float(v)
+        except OverflowError:
+            x = math.inf
+        if not math.isfinite(x):
+            raise self.fail(where, f"expected a finite number, got {excerpt(v)}")
+        if low is not None and (x <= low if above else x < low):
+            raise self.fail(where, f"expected a number {'>' if above else '>='} {low:g}, got {x:g}")
+        return x
+
+    def count(self, v: Any, where: str) -> int:
+        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+            raise self.fail(where, f"expected a count (an integer >= 0), got {excerpt(v)}")
+        return v
+
+    def text(self, v: Any, where: str) -> str:
+        if not isinstance(v, str):
+            raise self.fail(where, f"expected a string, got {excerpt(v)}")
+        return v
+
+    def vector(self, v: Any, n: int, where: str) -> tuple[float, ...]:
+        if not isinstance(v, list) or len(v) != n:
+            raise self.fail(where, f"expected a list of {n} finite numbers, got {excerpt(v)}")
+        return tuple(self.number(x, f"{where}[{i}]") for i, x in enumerate(v))
+
+    def unit(self, v: Any, n: int, where: str) -> tuple[float, ...]:
+        u = self.vector(v, n, where)
+        norm = math.sqrt(sum(x * x for x in u))
+        if abs(norm - 1.0) > UNIT_TOL:
+            what = "a unit quaternion (w, x, y, z)" if n == 4 else "a unit vector"
+            raise self.fail(
+                where, f"expected {what}, norm within {UNIT_TOL:g} of 1, got {norm:.6g}"
             )
-        cands = [_candidate_from(c, int(c["index"])) for c in doc["candidates"]]
-        grasps = tuple(
-            _grasp_from(g, int(g["candidate"]), g["outcome"], int(g["backoff_steps"]))
-            for g in doc["grasps"]
-        )
-        s = doc["summary"]
-        summary = PlanSummary(
-            int(s["tested"]), int(s["force_closure"]), float(s["seconds"]), dict(s["outcomes"])
-        )
-        scene = doc.get("scene", {})
-        if not isinstance(scene, dict):
-            raise TypeError(f"scene: expected an object, got {type(scene).__name__}")
-        for i, g in enumerate(grasps):
-            if not 0 <= g.candidate < len(cands):
-                raise ValueError(
-                    f"grasps[{i}].candidate: expected 0..{len(cands) - 1}, got {g.candidate}"
+        return u
+
+    def outcome(self, v: Any, where: str) -> str:
+        if not isinstance(v, str) or v not in OUTCOMES:
+            raise self.fail(where, f"expected one of {', '.join(OUTCOMES)}, got {excerpt(v)}")
+        return v
+
+    def pose(self, v: Any, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        m = self.mapping(v, where)
+        pos = self.vector(self.field(m, "position", where), 3, f"{where}.position")
+        return pos, self.unit(self.field(m, "wxyz", where), 4, f"{where}.wxyz")
+
+    def grasp(
+        self, d: Any, where: str, index: int, outcome: str, backoff: int, *, ranked: bool = True
+    ) -> Grasp:
+        """A grasp; a ``ranked`` one (of the top-level list) must be force closure."""
+        g = self.mapping(d, where)
+        quality = self.number(self.field(g, "quality", where), f"{where}.quality", low=0.0)
+        if ranked and quality <= 0:
+            raise self.fail(
+                f"{where}.quality",
+                f"expected > 0 (a grasp is listed only with force closure), got {quality:g}",
+            )
+        pos, q = self.pose(self.field(g, "pose", where), f"{where}.pose")
+        joints = self.mapping(self.field(g, "joints", where), f"{where}.joints")
+        contacts = self.list(self.field(g, "contacts", where), f"{where}.contacts")
+        if ranked and not contacts:
+            raise self.fail(f"{where}.contacts", "expected at least one contact, got none")
+        cs = []
+        for i, c in enumerate(contacts):
+            w = f"{where}.contacts[{i}]"
+            c = self.mapping(c, w)
+            cs.append(
+                Contact(
+                    self.text(self.field(c, "link", w), f"{w}.link"),
+                    self.text(c.get("body", "object"), f"{w}.body"),
+                    self.vector(self.field(c, "point", w), 3, f"{w}.point"),  # type: ignore[arg-type]
+                    self.unit(self.field(c, "normal", w), 3, f"{w}.normal"),  # type: ignore[arg-type]
+                    self.number(self.field(c, "friction", w), f"{w}.friction", low=0.0),
                 )
-    except (KeyError, TypeError, ValueError, AttributeError, IndexError) as e:
-        if isinstance(e, ResultsError):
-            raise
-        raise ResultsError(f"{source}: not a primgrasp results document: {e!r}") from e
-    return PlanResult(grasps, tuple(cands), summary, scene)
+            )
+        poses = self.mapping(g.get("link_poses", {}), f"{where}.link_poses")
+        arm = g.get("arm_joints")
+        return Grasp(
+            candidate=index,
+            quality=quality,
+            position=pos,  # type: ignore[arg-type]
+            wxyz=q,  # type: ignore[arg-type]
+            joints={k: self.number(v, f"{where}.joints.{clip(k)}") for k, v in joints.items()},
+            contacts=tuple(cs),
+            outcome=outcome,
+            backoff_steps=backoff,
+            link_poses={k: self.pose(v, f"{where}.link_poses.{clip(k)}") for k, v in poses.items()},
+            arm_joints=None
+            if arm is None
+            else tuple(
+                self.number(x, f"{where}.arm_joints[{i}]")
+                for i, x in enumerate(self.list(arm, f"{where}.arm_joints"))
+            ),
+        )
+
+    def candidate(self, d: Any, where: str) -> CandidateResult:
+        c = self.mapping(d, where)
+        index = self.count(self.field(c, "index", where), f"{where}.index")
+        start = self.mapping(self.field(c, "start", where), f"{where}.start")
+        outcome = self.outcome(self.field(c, "outcome", where), f"{where}.outcome")
+        backoff = self.count(self.field(c, "backoff_steps", where), f"{where}.backoff_steps")
+        g = c.get("grasp")
+        return CandidateResult(
+            index=index,
+            primitive=self.count(self.field(c, "primitive", where), f"{where}.primitive"),
+            preshape=self.text(self.field(c, "preshape", where), f"{where}.preshape"),
+            start_position=self.vector(  # type: ignore[arg-type]
+                self.field(start, "position", f"{where}.start"), 3, f"{where}.start.position"
+            ),
+            approach=self.unit(  # type: ignore[arg-type]
+                self.field(start, "approach", f"{where}.start"), 3, f"{where}.start.approach"
+            ),
+            thumb=self.unit(  # type: ignore[arg-type]
+                self.field(start, "thumb", f"{where}.start"), 3, f"{where}.start.thumb"
+            ),
+            outcome=outcome,
+            backoff_steps=backoff,
+            grasp=None
+            if g is None
+            else self.grasp(g, f"{where}.grasp", index, outcome, backoff, ranked=False),
+        )
+
+    def scene(self, d: Any) -> dict[str, Any]:
+        """The recorded scene: kept as it is, with the fields readers compute from checked."""
+        scene = self.mapping(d, "scene")
+        o = self.mapping(scene.get("object", {}), "scene.object")
+        for key in ("name", "mesh", "material", "source"):
+            if key in o:
+                self.text(o[key], f"scene.object.{key}")
+        if "scale" in o:
+            self.number(o["scale"], "scene.object.scale", low=0.0, above=True)
+        if "cog" in o:
+            self.vector(o["cog"], 3, "scene.object.cog")
+        if "max_radius" in o:
+            self.number(o["max_radius"], "scene.object.max_radius", low=0.0, above=True)
+        if "primitives" in o:
+            self.list(o["primitives"], "scene.object.primitives")
+        planner = self.mapping(scene.get("planner", {}), "scene.planner")
+        if "friction_edges" in planner:
+            e = planner["friction_edges"]
+            if isinstance(e, bool) or not isinstance(e, int) or not 3 <= e <= MAX_FRICTION_EDGES:
+                raise self.fail(
+                    "scene.planner.friction_edges",
+                    f"expected an integer 3 to {MAX_FRICTION_EDGES}, got {excerpt(e)}",
+                )
+        for where, m in (
+            ("scene.quality", scene.get("quality")),
+            ("scene.planner.quality", planner.get("quality")),
+        ):
+            if m is not None and (not isinstance(m, str) or m not in MEASURES):
+                raise self.fail(where, f"expected one of {', '.join(MEASURES)}, got {excerpt(m)}")
+        if "workcell" in scene and scene["workcell"] is not None:
+            self.mapping(scene["workcell"], "scene.workcell")
+        return scene
+
+
+def _kind(v: Any) -> str:
+    return {dict: "an object", list: "a list", str: "a string"}.get(type(v), excerpt(v))
+
+
+#: How far from 1 the norm of a recorded unit vector or quaternion may be.
+UNIT_TOL: float = 1e-3
+
+
+def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
+    """Parse and validate a results document written by ``PlanResult.to_dict``.
+
+    Every value a reader uses is checked: counts are integers >= 0, numbers finite, points 3
+    numbers, normals, directions and quaternions of unit norm (within ``UNIT_TOL``), outcomes
+    known, each listed grasp force closure (quality > 0, at least one contact) and the grasps
+    best first. Raises ResultsError naming ``source`` and the field."""
+    ck = _Check(source)
+    top = ck.mapping(doc, "the top level")
+    version = ck.field(top, "schema_version", "")
+    if type(version) is not int or version != SCHEMA_VERSION:
+        raise ck.fail("schema_version", f"expected {SCHEMA_VERSION}, got {excerpt(version)}")
+    cands = [
+        ck.candidate(c, f"candidates[{i}]")
+        for i, c in enumerate(ck.list(ck.field(top, "candidates", ""), "candidates"))
+    ]
+    grasps: list[Grasp] = []
+    for i, g in enumerate(ck.list(ck.field(top, "grasps", ""), "grasps")):
+        where = f"grasps[{i}]"
+        gm = ck.mapping(g, where)
+        index = ck.count(ck.field(gm, "candidate", where), f"{where}.candidate")
+        if index >= len(cands):
+            raise ck.fail(f"{where}.candidate", f"expected 0..{len(cands) - 1}, got {index}")
+        outcome = ck.outcome(ck.field(gm, "outcome", where), f"{where}.outcome")
+        backoff = ck.count(ck.field(gm, "backoff_steps", where), f"{where}.backoff_steps")
+        grasp = ck.grasp(gm, where, index, outcome, backoff)
+        if grasps and grasp.quality > grasps[-1].quality:
+            raise ck.fail(
+                f"{where}.quality",
+                f"{grasp.quality:g} is above grasps[{i - 1}]'s {grasps[-1].quality:g}: the"
+                " grasps must be listed best first",
+            )
+        grasps.append(grasp)
+    s = ck.mapping(ck.field(top, "summary", ""), "summary")
+    outcomes = ck.mapping(ck.field(s, "outcomes", "summary"), "summary.outcomes")
+    summary = PlanSummary(
+        ck.count(ck.field(s, "tested", "summary"), "summary.tested"),
+        ck.count(ck.field(s, "force_closure", "summary"), "summary.force_closure"),
+        ck.number(ck.field(s, "seconds", "summary"), "summary.seconds", low=0.0),
+        {
+            ck.outcome(k, "summary.outcomes"): ck.count(v, f"summary.outcomes.{k}")
+            for k, v in outcomes.items()
+        },
+    )
+    scene = ck.scene(top.get("scene", {}))
+    return PlanResult(tuple(grasps), tuple(cands), summary, scene)
 
 
 def load_results(path: str | Path) -> PlanResult:
-    """Read a results JSON file."""
+    """Read and validate a results JSON file (see :func:`from_dict`); raises ResultsError with
+    one line naming the file (and the field) for anything that is not a valid results file."""
     p = Path(path)
+    collecting = gc.isenabled()
+    gc.disable()  # (millions of new objects and no cycles: much faster)
     try:
         doc = json.loads(p.read_text(encoding="utf-8"))
     except FileNotFoundError as e:
@@ -257,6 +471,13 @@ def load_results(path: str | Path) -> PlanResult:
         raise ResultsError(
             f"{p}: line {e.lineno}, column {e.colno}: not valid JSON: {e.msg}"
         ) from e
+    except RecursionError as e:
+        raise ResultsError(f"{p}: not a results file: nested too deeply") from e
+    except ValueError as e:  # an integer of more digits than Python converts
+        raise ResultsError(f"{p}: not valid JSON: {excerpt(str(e), 120)}") from e
+    finally:
+        if collecting:
+            gc.enable()
     return from_dict(doc, source=str(p))
 
 
