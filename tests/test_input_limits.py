@@ -82,6 +82,9 @@ def test_linf_is_at_least_l1_at_huge_friction() -> None:
 def test_wrench_sets_beyond_the_index_limit_are_refused() -> None:
     p = np.tile(P, (2**13, 1))  # 49 152 contacts x 1024 edges > 2^25 wrenches
     with pytest.raises(ValueError, match="at most 33554431"):
+        quality.grasp_wrenches(p, -p, 0.5, C, 1.0, MAX_FRICTION_EDGES)
+    # (a measure refuses far fewer, up front: see test_hostile_quality.py)
+    with pytest.raises(ValueError, match="more than the 65536 this measure accepts"):
         quality.grasp_quality(p, -p, 0.5, C, 1.0, MAX_FRICTION_EDGES)
 
 

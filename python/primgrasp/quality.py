@@ -27,6 +27,14 @@ coefficient in metres (for a circular patch of radius ``a``, about ``2 * mu * a 
 pyramid edge then becomes two wrenches, with a torque of ``+gamma n`` and ``-gamma n`` (divided
 by ``max_radius``) added; frictionless contacts stay single normal wrenches.
 
+Limits: a wrench set may have at most ``MAX_WRENCHES`` (65 536) wrenches for the epsilon
+measures and force closure (about 20 s in the worst case, 0.7 GB), and at most
+``MAX_VOLUME_WRENCHES`` (8 192) for the volume, which builds the whole 6D hull (about 5 s,
+0.4 GB); larger sets are refused up front with a ValueError that states the limit. The volume
+is computed on the set scaled to unit size (by a power of two, so exactly) and scaled back;
+a volume beyond float64's range (a set of size 1e300 has a volume near 1e1800) is a
+ValueError rather than ``inf`` or 0.
+
 Example::
 
     from primgrasp import quality
@@ -38,6 +46,7 @@ Example::
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Literal
 
@@ -45,12 +54,19 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from primgrasp import _core
+from primgrasp.excerpt import excerpt
 from primgrasp.typed import MAX_FRICTION_EDGES
 
 Measure = Literal["epsilon_l1", "epsilon_linf", "volume", "epsilon_l1_full_hull"]
+#: The most wrenches the epsilon measures and the force-closure test accept.
+MAX_WRENCHES: int = 65_536
+#: The most wrenches the volume (a full 6D hull) accepts.
+MAX_VOLUME_WRENCHES: int = 8_192
 MEASURES: tuple[str, ...] = ("epsilon_l1", "epsilon_linf", "volume", "epsilon_l1_full_hull")
 
 __all__ = [
+    "MAX_VOLUME_WRENCHES",
+    "MAX_WRENCHES",
     "MEASURES",
     "Measure",
     "epsilon",
@@ -83,11 +99,32 @@ def _edge_count(edges: int) -> int:
     return int(edges)
 
 
-def _wrench_array(wrenches: ArrayLike, what: str = "wrenches") -> np.ndarray:
+def _wrench_array(
+    wrenches: ArrayLike, what: str = "wrenches", limit: int = MAX_WRENCHES
+) -> np.ndarray:
     w = _real(wrenches, what)
     if w.ndim != 2 or w.shape[1] != 6:
         raise ValueError(f"{what}: expected shape (n, 6), got {w.shape}")
+    _check_size(len(w), limit, what)
     return w
+
+
+def _check_size(n: int, limit: int, what: str) -> None:
+    if n > limit:
+        raise ValueError(
+            f"{what}: {n} wrenches, more than the {limit} this measure accepts (bounded time"
+            " and memory); use fewer contacts or friction-pyramid edges"
+        )
+
+
+def _real_number(value: object, what: str, *, positive: bool) -> float:
+    """A finite real number (not a bool or a string), > 0 or >= 0."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise TypeError(f"{what}: expected a number, got {excerpt(value)}")
+    v = float(value)
+    if not math.isfinite(v) or (v <= 0 if positive else v < 0):
+        raise ValueError(f"{what}: must be finite and {'>' if positive else '>='} 0, got {v!r}")
+    return v
 
 
 def _contact_args(
@@ -117,13 +154,13 @@ def _contact_args(
     c = _real(center, "center")
     if c.shape != (3,):
         raise ValueError(f"center: expected shape (3,), got {c.shape}")
-    sf = None if soft_finger is None else float(soft_finger)
+    sf = None if soft_finger is None else _real_number(soft_finger, "soft_finger", positive=False)
     return (
         p,
         n,
         np.ascontiguousarray(mu),
         [float(x) for x in c],
-        float(max_radius),
+        _real_number(max_radius, "max_radius", positive=True),
         _edge_count(edges),
         sf,
     )
@@ -180,8 +217,28 @@ def is_force_closure(wrenches: ArrayLike) -> bool:
 
 def volume(wrenches: ArrayLike) -> float:
     """The 6D volume of the convex hull of a wrench set (n, 6), exactly (full hull by
-    Quickhull); 0 when the set does not span 6D. Force closure is not required."""
-    return _core.quality_volume(_wrench_array(wrenches))
+    Quickhull); 0 when the set does not span 6D. Force closure is not required.
+
+    The hull is computed of the set scaled to unit size by a power of two (exact) and its
+    volume scaled back, so sets of any magnitude work; raises ValueError when the volume is
+    beyond float64's range, or for more than ``MAX_VOLUME_WRENCHES`` wrenches."""
+    w = _wrench_array(wrenches, limit=MAX_VOLUME_WRENCHES)
+    if len(w) == 0 or not np.all(np.isfinite(w)):
+        return _core.quality_volume(w)  # (its own answer, or its error for nan/inf)
+    biggest = float(np.abs(w).max())
+    if biggest == 0.0:
+        return 0.0
+    exp = math.frexp(biggest)[1]  # biggest = m * 2**exp, 0.5 <= m < 1
+    v = _core.quality_volume(np.ldexp(w, -exp))
+    if v == 0.0 or exp == 0:
+        return v
+    log2 = math.log2(v) + 6 * exp
+    if not -1021 < log2 < 1024:
+        raise ValueError(
+            f"wrenches: the hull's volume is about 2^{log2:.0f} (10^{log2 * math.log10(2):.0f}),"
+            " beyond float64's range; scale the wrenches first"
+        )
+    return math.ldexp(v, 6 * exp)
 
 
 def minkowski_epsilon(groups: Sequence[ArrayLike]) -> float:
@@ -190,6 +247,7 @@ def minkowski_epsilon(groups: Sequence[ArrayLike]) -> float:
     the origin is strictly inside. :func:`epsilon_linf` is this for a grasp's contacts."""
     arrays = [_wrench_array(g, f"groups[{i}]") for i, g in enumerate(groups)]
     w = np.concatenate(arrays) if arrays else np.zeros((0, 6))
+    _check_size(len(w), MAX_WRENCHES, "groups")
     return _core.quality_minkowski_epsilon(w, [len(a) for a in arrays])[0]
 
 
@@ -232,7 +290,11 @@ def grasp_quality(
     """The quality of contacts given as for :func:`grasp_wrenches` by ``measure``
     (``"epsilon_l1"``, ``"epsilon_linf"``, ``"volume"`` or ``"epsilon_l1_full_hull"``; see the
     module documentation), the planner's measures; 0 without force closure."""
-    if measure not in MEASURES:
-        raise ValueError(f"measure: expected one of {', '.join(MEASURES)}, got {measure!r}")
+    if not isinstance(measure, str) or measure not in MEASURES:
+        raise ValueError(f"measure: expected one of {', '.join(MEASURES)}, got {excerpt(measure)}")
     args = _contact_args(points, normals, friction, center, max_radius, edges, soft_finger)
+    mu = args[2]
+    per_contact = np.where(mu > 0, args[5], 1) * (2 if args[6] else 1)
+    limit = MAX_VOLUME_WRENCHES if measure == "volume" else MAX_WRENCHES
+    _check_size(int(per_contact.sum()), limit, "contacts")
     return _core.quality_evaluate(*args, measure)
