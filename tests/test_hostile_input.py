@@ -268,6 +268,18 @@ def test_flipped_faces_are_one_warning_and_turned(tmp_path: Path) -> None:
     assert s.object.cog_source == "volume" and s.object.mesh.volume > 0
 
 
+def test_the_cli_prints_a_warning_as_one_line(tmp_path: Path) -> None:
+    lines = BOX_OBJ.splitlines()
+    _, a, b, c = lines[9].split()
+    lines[9] = f"f {a} {c} {b}"
+    p = write_scene(tmp_path, SCENE, "\n".join(lines) + "\n")
+    r = runner.invoke(app, ["plan", str(p), "--quiet", "--threads", "1", "--top", "0"])
+    assert r.exit_code == 0, r.output
+    warned = [ln for ln in r.output.splitlines() if "wound against" in ln]
+    assert len(warned) == 1 and warned[0].startswith("warning: "), r.output
+    assert "UserWarning" not in r.output and "warnings.warn" not in r.output
+
+
 # 6. YAML 1.2, not 1.1
 
 
@@ -320,6 +332,28 @@ def test_empty_hand_materials_and_obstacles_are_still_empty(tmp_path: Path) -> N
     s = load_scene(write_scene(tmp_path, SCENE + "hand: {materials: }\nobstacles:\n"))
     assert dict(s.hand_materials) == {"*": "plastic"} and not s.workcell.obstacles
     assert pg.example_scene("mug").object.name == "mug"
+
+
+# 10. Errors of the second validation layer (the core's) name the file and the field
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "needle"),
+    [
+        ("mass: 0.2", "mass: 0.2\n  cog: [2e4, 0, 0]", "object.cog: expected finite metres"),
+        (
+            "planner:",
+            "table: {height: 0.1, centre: [2e4, 0]}\nplanner:",
+            "table.pose.position: expected finite metres",
+        ),
+    ],
+)
+def test_core_errors_name_the_file_and_the_field(
+    tmp_path: Path, old: str, new: str, needle: str
+) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # (the cog far outside the mesh is warned about too)
+        scene_error(tmp_path, SCENE.replace(old, new), needle)
 
 
 # 8. Results files are validated on load

@@ -98,10 +98,22 @@ def _mug_with(**changes: object) -> pg.Scene:
 @pytest.mark.parametrize(
     ("changes", "message"),
     [
-        ({"wxyz": (0.0, 0.0, 0.0, 0.0)}, r"primitives\[0\]\.wxyz: expected a unit quaternion"),
-        ({"wxyz": (np.nan, 0.0, 0.0, 0.0)}, r"primitives\[0\]\.wxyz: expected a unit quaternion"),
-        ({"position": (np.nan, 0.0, 0.0)}, r"primitives\[0\]\.position: expected finite metres"),
-        ({"position": (1e300, 0.0, 0.0)}, r"primitives\[0\]\.position: expected finite metres"),
+        (
+            {"wxyz": (0.0, 0.0, 0.0, 0.0)},
+            r"example:mug: object\.primitives\[0\]\.pose\.wxyz: expected a unit quaternion",
+        ),
+        (
+            {"wxyz": (np.nan, 0.0, 0.0, 0.0)},
+            r"example:mug: object\.primitives\[0\]\.pose\.wxyz: expected a unit quaternion",
+        ),
+        (
+            {"position": (np.nan, 0.0, 0.0)},
+            r"example:mug: object\.primitives\[0\]\.pose\.position: expected finite metres",
+        ),
+        (
+            {"position": (1e300, 0.0, 0.0)},
+            r"example:mug: object\.primitives\[0\]\.pose\.position: expected finite metres",
+        ),
     ],
 )
 def test_bad_poses_of_code_built_scenes_are_value_errors(changes: dict, message: str) -> None:
@@ -119,7 +131,10 @@ def test_bad_cog_and_obstacle_are_value_errors() -> None:
     ob = w.workcell.obstacles[0]
     bad = dataclasses.replace(ob, wxyz=(0.0, 0.0, 0.0, 0.0))
     cell = dataclasses.replace(w.workcell, obstacles=(bad, *w.workcell.obstacles[1:]))
-    with pytest.raises(ValueError, match=r"obstacles\[0\]\.wxyz: expected a unit quaternion"):
+    with pytest.raises(
+        ValueError,
+        match=r"example:mug-workcell: obstacles\[0\]\.pose\.wxyz: expected a unit quaternion",
+    ):
         pg.plan(dataclasses.replace(w, workcell=cell), threads=1)
 
 

@@ -11,6 +11,7 @@ from the calling thread while it runs.
 
 from __future__ import annotations
 
+import re
 import warnings
 from collections.abc import Callable
 from typing import Any
@@ -57,6 +58,42 @@ def _sampling_arg(p: Primitive, i: int = 0) -> tuple[int, int, int, int, list[in
 
 
 SAMPLING_FIELDS = ("planes", "divisions", "rotations", "flips")
+
+
+def _field_as_written(msg: str, scene: Scene) -> str:
+    """A core error's field as a scene file names it: ``primitives[0].wxyz`` is
+    ``object.primitives[0].pose.wxyz``, ``vertices[3]`` the mesh's, an obstacle index past the
+    scene's obstacles the table."""
+    n_obstacles = sum(1 for ob in scene.workcell.obstacles if ob.kind != "table")
+
+    def obstacle(m: re.Match[str]) -> str:
+        i = int(m.group(1))
+        return "table" if i >= n_obstacles else f"obstacles[{i}]"
+
+    rules: tuple[tuple[str, Any], ...] = (
+        (r"^primitives\[(\d+)\]\.(position|wxyz)", r"object.primitives[\1].pose.\2"),
+        (r"^primitives\[(\d+)\]", r"object.primitives[\1]"),
+        (r"^(vertices|triangles)\b", r"object.mesh: \1"),
+        (r"^cog\b", "object.cog"),
+        (r"^object_pose\.", "object.pose."),
+        (r"^arm\.(position|wxyz)", r"arm.base.\1"),
+        (r"^obstacles\[(\d+)\]\.(position|wxyz)", None),
+        (r"^obstacles\[(\d+)\]", None),
+    )
+    for pattern, repl in rules:
+        m = re.match(pattern, msg)
+        if m is None:
+            continue
+        if repl is None:  # an obstacle: by index, the table last
+            head = obstacle(m) + (f".pose.{m.group(2)}" if m.lastindex == 2 else "")
+            return head + msg[m.end() :]
+        return re.sub(pattern, repl, msg, count=1)
+    return msg
+
+
+def _core_error(scene: Scene, e: ValueError) -> SceneError:
+    """A SceneError naming the scene's file (or source) and the field as it is written there."""
+    return SceneError(f"{scene.source}: {_field_as_written(str(e), scene)}")
 
 
 def scene_summary(scene: Scene) -> dict[str, Any]:
@@ -134,36 +171,39 @@ def plan(
     o = scene.object
     w = scene.workcell
     v, f = object_arrays(o)
-    overrides = [_sampling_arg(p, i) for i, p in enumerate(o.primitives)]
-    raw = _core.plan(
-        v,
-        f,
-        [_primitive_arg(p) for p in o.primitives],
-        o.material,
-        o.mass,
-        list(o.cog),
-        density=dens,
-        overrides=overrides if any(x is not None for x in overrides) else [],
-        threads=threads,
-        friction_edges=edges,
-        link_materials=sorted(scene.hand_materials.items(), key=lambda kv: kv[0] != "*"),
-        friction_pairs=list(scene.friction),
-        object_pose=(list(w.object_position), list(w.object_wxyz)),
-        obstacles=[
-            (
-                ob.name,
-                np.ascontiguousarray(ob.mesh.vertices, dtype=np.float64),
-                np.ascontiguousarray(ob.mesh.faces, dtype=np.int64),
-                list(ob.position),
-                list(ob.wxyz),
-                ob.material,
-            )
-            for ob in w.obstacles
-        ],
-        arm=None if w.arm is None else (w.arm.name, list(w.arm.position), list(w.arm.wxyz)),
-        quality=quality,
-        progress=progress,
-    )
+    try:
+        overrides = [_sampling_arg(p, i) for i, p in enumerate(o.primitives)]
+        raw = _core.plan(
+            v,
+            f,
+            [_primitive_arg(p) for p in o.primitives],
+            o.material,
+            o.mass,
+            list(o.cog),
+            density=dens,
+            overrides=overrides if any(x is not None for x in overrides) else [],
+            threads=threads,
+            friction_edges=edges,
+            link_materials=sorted(scene.hand_materials.items(), key=lambda kv: kv[0] != "*"),
+            friction_pairs=list(scene.friction),
+            object_pose=(list(w.object_position), list(w.object_wxyz)),
+            obstacles=[
+                (
+                    ob.name,
+                    np.ascontiguousarray(ob.mesh.vertices, dtype=np.float64),
+                    np.ascontiguousarray(ob.mesh.faces, dtype=np.int64),
+                    list(ob.position),
+                    list(ob.wxyz),
+                    ob.material,
+                )
+                for ob in w.obstacles
+            ],
+            arm=None if w.arm is None else (w.arm.name, list(w.arm.position), list(w.arm.wxyz)),
+            quality=quality,
+            progress=progress,
+        )
+    except ValueError as e:  # the core's own checks (the second layer): name the file too
+        raise _core_error(scene, e) from e
     if not raw["candidates"]:
         warnings.warn(
             f"{scene.source}: the primitives give no grasp candidates: each rule skips primitives"
@@ -190,9 +230,12 @@ def generate_candidates(scene: Scene, *, density: Density | None = None) -> list
     section 4), without testing them: each a dict with ``primitive``, ``preshape`` and ``start``
     (``position`` m, unit ``approach``, unit ``thumb``)."""
     prims = scene.object.primitives
-    overrides = [_sampling_arg(p, i) for i, p in enumerate(prims)]
-    return _core.generate_candidates(
-        [_primitive_arg(p) for p in prims],
-        density=density or scene.density,
-        overrides=overrides if any(x is not None for x in overrides) else [],
-    )
+    try:
+        overrides = [_sampling_arg(p, i) for i, p in enumerate(prims)]
+        return _core.generate_candidates(
+            [_primitive_arg(p) for p in prims],
+            density=density or scene.density,
+            overrides=overrides if any(x is not None for x in overrides) else [],
+        )
+    except ValueError as e:
+        raise _core_error(scene, e) from e

@@ -9,8 +9,9 @@ Bad input ends with exit status 2 and one line naming the file, field and expect
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, TextIO
 
 import typer
 from rich import box
@@ -36,6 +37,25 @@ app = typer.Typer(
 )
 console = Console()
 err = Console(stderr=True)
+
+
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
+    """A warning as one line on stderr (``warning: scene.yaml: ...``), without Python's source
+    location and code line."""
+    err.print(f"[yellow]warning:[/] {escape(str(message))}", highlight=False, soft_wrap=True)
+
+
+@app.callback()
+def main() -> None:
+    """Grasp planning with shape primitives (Miller et al., ICRA 2003) for the Barrett hand."""
+    warnings.showwarning = _show_warning
 
 
 def _fail(msg: str) -> typer.Exit:
