@@ -8,9 +8,11 @@ and bump ``SCHEMA_VERSION`` on any incompatible change. Units: metres, radians; 
 from __future__ import annotations
 
 import gc
+import glob
 import json
 import math
 import os
+import re
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -494,12 +496,48 @@ def _umask() -> int:
     return mask
 
 
+#: The suffix of a results file's temporary file while it is written; its name is
+#: ``.NAME.PID.RANDOM.primgrasp-tmp`` beside ``NAME``, so that a write killed half-way (SIGKILL,
+#: power loss) leaves a file the next write to ``NAME`` recognises and removes.
+TMP_SUFFIX = ".primgrasp-tmp"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, ValueError):
+        return pid > 0  # (another user's process, or not a pid at all)
+    return True
+
+
+def remove_stale_temporaries(path: str | Path) -> list[Path]:
+    """Remove the temporary files that writes to ``path`` by processes no longer running left
+    behind; returns the removed paths."""
+    p = Path(path)
+    removed = []
+    ours = re.compile(rf"\.{re.escape(p.name)}\.(\d+)\.[a-z0-9_]+{re.escape(TMP_SUFFIX)}")
+    for q in p.parent.glob(f".{glob.escape(p.name)}.*{TMP_SUFFIX}"):
+        m = ours.fullmatch(q.name)
+        if m is None or int(m.group(1)) == os.getpid() or _alive(int(m.group(1))):
+            continue
+        try:
+            q.unlink()
+        except OSError:
+            continue
+        removed.append(q)
+    return removed
+
+
 def write_json_atomic(path: str | Path, doc: Any) -> None:
     """Write ``doc`` as JSON to ``path`` via a temporary file in the same folder and a rename, so
-    a reader never sees a half-written file."""
+    a reader never sees a half-written file; first removes what earlier writes killed half-way
+    left behind (see ``TMP_SUFFIX``)."""
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", dir=p.parent)
+    remove_stale_temporaries(p)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.{os.getpid()}.", suffix=TMP_SUFFIX, dir=p.parent)
     try:
         # mkstemp makes the file private (0600); give it the mode a plain open() would.
         os.chmod(tmp, 0o666 & ~_umask())
