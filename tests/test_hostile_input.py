@@ -465,3 +465,9 @@ def test_old_results_without_settings_keep_the_defaults(tmp_path: Path, results_
     assert gws.recorded_settings(result) == (8, None, "epsilon_l1")
     space = gws.grasp_wrench_space(result, result.grasps[0])
     assert space.epsilon == pytest.approx(result.grasps[0].quality, rel=1e-6)
+
+
+def test_a_number_key_is_an_unknown_field(tmp_path: Path) -> None:
+    scene_error(
+        tmp_path, SCENE.replace("mass: 0.2", "mass: 0.2\n  1: x"), "object.1: unknown field"
+    )

@@ -31,6 +31,14 @@ def _fail(msg: str) -> typer.Exit:
     return typer.Exit(code=2)
 
 
+def _named(results_file: Path | None, e: Exception) -> str:
+    """An error about what a results file refers to (its mesh, ...), naming the file."""
+    msg = str(e)
+    if results_file is None or msg.startswith(str(results_file)):
+        return msg
+    return f"{results_file}: {msg}"
+
+
 def _load(results_file: Path) -> PlanResult:
     from primgrasp.results import ResultsError, load_results
 
@@ -70,7 +78,7 @@ def _serve(
             on_ready=ready,
         )
     except SceneError as e:
-        raise _fail(str(e)) from e
+        raise _fail(_named(results_path, e)) from e
     except OSError as e:
         raise _fail(f"--port {port}: cannot serve on {host}: {e.strerror or e}") from e
 
@@ -112,7 +120,7 @@ def report(
     try:
         files = build_report(result, out_dir, top=top, results_path=results_file)
     except SceneError as e:
-        raise _fail(str(e)) from e
+        raise _fail(_named(results_file, e)) from e
     except OSError as e:
         raise _fail(f"{out_dir}: cannot write the report: {e.strerror or e}") from e
     n = 1 + len(files.grasp_images) + len(files.plots)
@@ -173,7 +181,7 @@ def gws(
     except g.WrenchSpaceError as e:
         raise _fail(f"--axes: {e}") from e
     except SceneError as e:
-        raise _fail(str(e)) from e
+        raise _fail(_named(results_file, e)) from e
     except OSError as e:
         raise _fail(f"{out}: cannot write: {e.strerror or e}") from e
     w = space.weakest

@@ -203,10 +203,11 @@ class _Reader:
         )
 
     def unknown_keys(self, m: Mapping[str, Any], allowed: Sequence[str], where: str) -> None:
-        extra = sorted(set(m) - set(allowed))
+        extra = sorted((k for k in m if k not in allowed), key=str)  # (keys may be numbers)
         if extra:
+            key = clip(str(extra[0]), 60)
             raise self.fail(
-                f"{where}.{extra[0]}" if where else extra[0],
+                f"{where}.{key}" if where else key,
                 f"unknown field; expected one of: {', '.join(allowed)}",
             )
 
@@ -860,8 +861,15 @@ def load_scene(path: str | Path) -> Scene:
         raise SceneError(f"{p}: not valid YAML: {excerpt(str(e), 200)}") from e
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "?"
-        raise SceneError(f"{p}: {where}: not valid YAML: {getattr(e, 'problem', e)}") from e
+        if mark is not None:
+            where = f"line {mark.line + 1}, column {mark.column + 1}"
+        elif isinstance(e, yaml.reader.ReaderError):
+            where = f"character {e.position + 1}"
+        else:
+            where = "?"
+        problem = getattr(e, "problem", None) or getattr(e, "reason", None) or str(e)
+        problem = " ".join(str(problem).split())  # (one line, whatever the parser wrote)
+        raise SceneError(f"{p}: {where}: not valid YAML: {clip(problem, 200)}") from e
     finally:
         if collecting:
             gc.enable()
