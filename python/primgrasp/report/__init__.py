@@ -173,7 +173,7 @@ def build_report(
             figures.candidates_image(result, scene, image_size),
         ),
         ("outcomes", "Candidates per outcome.", figures.outcomes_plot(result)),
-        ("quality", "Epsilon quality by rank.", figures.quality_plot(result, top)),
+        ("quality", "Quality by rank.", figures.quality_plot(result, top)),
     ]
     gws_html = "<p>No force-closure grasp: no wrench space to show.</p>"
     if result.grasps:

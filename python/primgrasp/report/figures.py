@@ -103,7 +103,8 @@ def outcomes_plot(result: PlanResult) -> bytes:
 
 
 def quality_plot(result: PlanResult, top: int = 5) -> bytes:
-    """PNG (:data:`PLOT_SIZE`) of the epsilon quality of every force-closure grasp by rank,
+    """PNG (:data:`PLOT_SIZE`) of the quality (by the plan's measure) of every force-closure
+    grasp by rank,
     coloured by preshape, the ``top`` best outlined."""
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
@@ -130,7 +131,9 @@ def quality_plot(result: PlanResult, top: int = 5) -> bytes:
         ax.text(
             0.5, 0.5, "no force-closure grasp", ha="center", va="center", transform=ax.transAxes
         )
+    from primgrasp.gws import recorded_settings
+
     ax.set_xlabel("rank")
-    ax.set_ylabel("epsilon quality")
+    ax.set_ylabel(f"quality ({recorded_settings(result)[2]})")  # the measure the plan ranked by
     ax.set_title(f"Quality of the {len(q)} force-closure grasps (best {top} outlined)")
     return _png(fig)
