@@ -234,7 +234,7 @@ class _Check:
             raise self.fail(f"{where}.{key}" if where else key, "required")
         return d[key]
 
-    def list(self, v: Any, where: str) -> list[Any]:
+    def seq(self, v: Any, where: str) -> list[Any]:
         if not isinstance(v, list):
             raise self.fail(where, f"expected a list, got {_kind(v)}")
         return v
@@ -300,7 +300,7 @@ class _Check:
             )
         pos, q = self.pose(self.field(g, "pose", where), f"{where}.pose")
         joints = self.mapping(self.field(g, "joints", where), f"{where}.joints")
-        contacts = self.list(self.field(g, "contacts", where), f"{where}.contacts")
+        contacts = self.seq(self.field(g, "contacts", where), f"{where}.contacts")
         if ranked and not contacts:
             raise self.fail(f"{where}.contacts", "expected at least one contact, got none")
         cs = []
@@ -332,7 +332,7 @@ class _Check:
             if arm is None
             else tuple(
                 self.number(x, f"{where}.arm_joints[{i}]")
-                for i, x in enumerate(self.list(arm, f"{where}.arm_joints"))
+                for i, x in enumerate(self.seq(arm, f"{where}.arm_joints"))
             ),
         )
 
@@ -377,7 +377,7 @@ class _Check:
         if "max_radius" in o:
             self.number(o["max_radius"], "scene.object.max_radius", low=0.0, above=True)
         if "primitives" in o:
-            self.list(o["primitives"], "scene.object.primitives")
+            self.seq(o["primitives"], "scene.object.primitives")
         planner = self.mapping(scene.get("planner", {}), "scene.planner")
         if "friction_edges" in planner:
             e = planner["friction_edges"]
@@ -419,10 +419,10 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
         raise ck.fail("schema_version", f"expected {SCHEMA_VERSION}, got {excerpt(version)}")
     cands = [
         ck.candidate(c, f"candidates[{i}]")
-        for i, c in enumerate(ck.list(ck.field(top, "candidates", ""), "candidates"))
+        for i, c in enumerate(ck.seq(ck.field(top, "candidates", ""), "candidates"))
     ]
     grasps: list[Grasp] = []
-    for i, g in enumerate(ck.list(ck.field(top, "grasps", ""), "grasps")):
+    for i, g in enumerate(ck.seq(ck.field(top, "grasps", ""), "grasps")):
         where = f"grasps[{i}]"
         gm = ck.mapping(g, where)
         index = ck.count(ck.field(gm, "candidate", where), f"{where}.candidate")
