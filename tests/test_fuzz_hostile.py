@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+import typer.testing
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -33,6 +34,18 @@ from primgrasp.results import ResultsError, load_results
 from test_hostile_input import BOX_OBJ, SCENE
 
 runner = CliRunner()
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _command_built_once() -> Any:
+    """typer's CliRunner rebuilds the command from the app on every call (two thirds of a
+    case's time); the fuzz builds it once."""
+    built = typer.testing._get_command(app)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(typer.testing, "_get_command", lambda a: built if a is app else None)
+        yield
+
+
 FUZZ = settings(
     derandomize=True,
     database=None,
@@ -82,7 +95,23 @@ HOSTILE: list[Any] = [
     {"unknown": 1},
     {"position": [0, 0, 0], "wxyz": [1, 0, 0, 0]},
 ]
-values = st.sampled_from(HOSTILE).map(copy.deepcopy)  # (a mutation may change it)
+# Values a scene may well hold, so that a good share of the mutated scenes still plan.
+BENIGN: list[Any] = [
+    0.05,
+    0.2,
+    1,
+    5,
+    "plastic",
+    "rubber",
+    "coarse",
+    "default",
+    [0.05, 0.05, 0.05],
+    [0.01, 0.0, 0.0],
+    {"position": [0.0, 0.0, 0.01], "wxyz": [1, 0, 0, 0]},
+]
+values = st.one_of(st.sampled_from(HOSTILE), st.sampled_from(BENIGN)).map(
+    copy.deepcopy  # (a mutation may change it)
+)
 
 
 def _paths(node: Any, prefix: tuple = (), limit: int = 4000) -> list[tuple]:
@@ -102,7 +131,7 @@ def _mutate(doc: Any, data: st.DataObject, paths: list[tuple]) -> tuple[Any, lis
     """A copy of ``doc`` with one to three places changed, and those places."""
     d = copy.deepcopy(doc)
     changed = []
-    for _ in range(data.draw(st.integers(1, 3))):
+    for _ in range(data.draw(st.sampled_from([1, 1, 1, 2, 3]))):
         path = data.draw(st.sampled_from(paths))
         changed.append(path)
         parent = d
@@ -124,7 +153,7 @@ def _mutate(doc: Any, data: st.DataObject, paths: list[tuple]) -> tuple[Any, lis
 
 
 def _text_mutation(text: str, data: st.DataObject) -> str:
-    kind = data.draw(st.sampled_from(["cut", "splice", "none", "none"]))
+    kind = data.draw(st.sampled_from(["cut", "splice", "none", "none", "none", "none"]))
     if kind == "cut":
         return text[: data.draw(st.integers(0, len(text)))]
     if kind == "splice":
