@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from primgrasp import _core
+from primgrasp.excerpt import excerpt
 from primgrasp.quality import MEASURES, Measure
 from primgrasp.results import PlanResult, from_core
 from primgrasp.scene import Primitive, Scene, SceneError, object_arrays
@@ -34,7 +35,7 @@ def _primitive_arg(p: Primitive) -> tuple[str, list[float], list[float], list[fl
 def _count(value: object, where: str) -> int:
     """A non-negative integer argument (not a bool or a float), or a SceneError naming it."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise SceneError(f"{where}: expected an integer, got {value!r}")
+        raise SceneError(f"{where}: expected an integer, got {excerpt(value)}")
     if value < 0:
         raise SceneError(f"{where}: must be >= 0, got {value}")
     return int(value)
@@ -158,7 +159,7 @@ def plan(
     """
     dens = density or scene.density
     if dens not in DENSITIES:
-        raise SceneError(f"density: expected one of {', '.join(DENSITIES)}, got {dens!r}")
+        raise SceneError(f"density: expected one of {', '.join(DENSITIES)}, got {excerpt(dens)}")
     threads = _count(threads, "threads")
     if threads > MAX_THREADS:
         raise SceneError(f"threads: expected 0 (one per core) to {MAX_THREADS}, got {threads}")
@@ -167,7 +168,7 @@ def plan(
     if not 3 <= edges <= MAX_FRICTION_EDGES:
         raise SceneError(f"friction_edges: expected 3 to {MAX_FRICTION_EDGES}, got {edges}")
     if quality not in MEASURES:
-        raise SceneError(f"quality: expected one of {', '.join(MEASURES)}, got {quality!r}")
+        raise SceneError(f"quality: expected one of {', '.join(MEASURES)}, got {excerpt(quality)}")
     o = scene.object
     w = scene.workcell
     v, f = object_arrays(o)

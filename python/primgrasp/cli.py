@@ -25,6 +25,7 @@ from primgrasp.api import plan as run_plan
 from primgrasp.cli_primitives import primitives as primitives_command
 from primgrasp.cli_view import gws, report, view, view_plan_result
 from primgrasp.examples import EXAMPLES
+from primgrasp.excerpt import excerpt
 from primgrasp.quality import MEASURES
 from primgrasp.results import PlanResult, ResultsError
 from primgrasp.scene import Scene, SceneError, example_scene, load_scene
@@ -181,11 +182,11 @@ def plan(
 ) -> None:
     """Plan grasps of an object: generate candidates, test each, rank by epsilon quality."""
     if density is not None and density not in DENSITIES:
-        raise _fail(f"--density: expected one of {', '.join(DENSITIES)}, got {density!r}")
+        raise _fail(f"--density: expected one of {', '.join(DENSITIES)}, got {excerpt(density)}")
     if threads < 0:
         raise _fail(f"--threads: must be >= 0, got {threads}")
     if quality not in MEASURES:
-        raise _fail(f"--quality: expected one of {', '.join(MEASURES)}, got {quality!r}")
+        raise _fail(f"--quality: expected one of {', '.join(MEASURES)}, got {excerpt(quality)}")
     if top < 0:
         raise _fail(f"--top: must be >= 0, got {top}")
     if view_after and not 0 <= port <= 65535:
@@ -238,7 +239,7 @@ def candidates(
 ) -> None:
     """List the grasp starting positions the rules generate (paper section 4), untested."""
     if density is not None and density not in DENSITIES:
-        raise _fail(f"--density: expected one of {', '.join(DENSITIES)}, got {density!r}")
+        raise _fail(f"--density: expected one of {', '.join(DENSITIES)}, got {excerpt(density)}")
     scene = _scene(scene_file, example)
     try:
         cands = generate_candidates(scene, density=density)

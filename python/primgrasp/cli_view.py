@@ -18,6 +18,8 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.console import Console
 
+from primgrasp.excerpt import excerpt
+
 if TYPE_CHECKING:
     from primgrasp.results import PlanResult
     from primgrasp.viewer.app import GraspViewer
@@ -161,7 +163,8 @@ def gws(
             held[name.strip()] = float(value)
         except ValueError:
             raise _fail(
-                f"--fixed: expected NAME=VALUE with NAME one of {', '.join(g.AXES)}, got {item!r}"
+                f"--fixed: expected NAME=VALUE with NAME one of {', '.join(g.AXES)},"
+                f" got {excerpt(item)}"
             ) from None
     try:
         space = g.grasp_wrench_space(result, result.grasps[rank - 1])

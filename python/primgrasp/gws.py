@@ -46,6 +46,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from primgrasp import quality
+from primgrasp.excerpt import excerpt
 
 if TYPE_CHECKING:
     import trimesh
@@ -288,7 +289,7 @@ def parse_axes(spec: str | Sequence[str]) -> tuple[str, str, str]:
     if len(names) != 3 or len(set(names)) != 3 or any(n not in AXES for n in names):
         raise WrenchSpaceError(
             f"axes: expected three distinct names of {', '.join(AXES)} (or force, torque), "
-            f"got {spec!r}"
+            f"got {excerpt(spec)}"
         )
     return (names[0], names[1], names[2])
 
@@ -331,7 +332,7 @@ def hull_slice(
     for k, v in (fixed or {}).items():
         if k not in held:
             raise WrenchSpaceError(
-                f"fixed: {k!r} is not one of the held coordinates {', '.join(held)}"
+                f"fixed: {excerpt(k)} is not one of the held coordinates {', '.join(held)}"
             )
         vals[k] = float(v)
     fi = [AXES.index(a) for a in free]

@@ -93,7 +93,7 @@ def _real(values: ArrayLike, what: str) -> np.ndarray:
 
 def _edge_count(edges: int) -> int:
     if isinstance(edges, bool) or not isinstance(edges, (int, np.integer)):
-        raise TypeError(f"edges: expected an integer, got {edges!r}")
+        raise TypeError(f"edges: expected an integer, got {excerpt(edges)}")
     if not 3 <= edges <= MAX_FRICTION_EDGES:
         raise ValueError(f"edges: expected 3 to {MAX_FRICTION_EDGES}, got {edges}")
     return int(edges)
@@ -123,7 +123,9 @@ def _real_number(value: object, what: str, *, positive: bool) -> float:
         raise TypeError(f"{what}: expected a number, got {excerpt(value)}")
     v = float(value)
     if not math.isfinite(v) or (v <= 0 if positive else v < 0):
-        raise ValueError(f"{what}: must be finite and {'>' if positive else '>='} 0, got {v!r}")
+        raise ValueError(
+            f"{what}: must be finite and {'>' if positive else '>='} 0, got {excerpt(v)}"
+        )
     return v
 
 
