@@ -11,7 +11,9 @@ import time
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
+import trimesh
 from typer.testing import CliRunner
 
 import primgrasp as pg
@@ -200,6 +202,15 @@ def _obj_with(line: str, at: int = 0) -> str:
 )
 def test_broken_obj_files_are_errors(tmp_path: Path, mesh: str, needle: str) -> None:
     scene_error(tmp_path, SCENE, "object.mesh", "box.obj", needle, mesh=mesh)
+
+
+@pytest.mark.parametrize("suffix", ["stl", "off", "ply"])
+def test_a_vertex_of_nan_in_other_formats_is_an_error(tmp_path: Path, suffix: str) -> None:
+    box = trimesh.creation.box(extents=(0.06, 0.06, 0.06))
+    v = np.array(box.vertices)
+    v[0] = np.nan
+    trimesh.Trimesh(v, box.faces, process=False).export(tmp_path / f"nan.{suffix}")
+    scene_error(tmp_path, SCENE.replace("box.obj", f"nan.{suffix}"), "broken mesh:", "not finite")
 
 
 def test_a_ply_header_claiming_too_many_faces_is_an_error(tmp_path: Path) -> None:
@@ -471,3 +482,9 @@ def test_a_number_key_is_an_unknown_field(tmp_path: Path) -> None:
     scene_error(
         tmp_path, SCENE.replace("mass: 0.2", "mass: 0.2\n  1: x"), "object.1: unknown field"
     )
+
+
+def test_the_obj_check_accepts_continued_lines(tmp_path: Path) -> None:
+    mesh = BOX_OBJ.replace("f 4 5 8", "f 4 \\\n 5 8")  # (a face over two lines)
+    p = write_scene(tmp_path, SCENE, mesh)
+    assert len(load_scene(p).object.mesh.faces) == 12

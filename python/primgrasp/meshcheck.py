@@ -51,7 +51,8 @@ def check_obj(data: bytes) -> None:
     """Check the ``v`` and ``f`` lines of an OBJ file: every vertex has three finite
     coordinates, every face at least three vertex indices, each within the file's vertices."""
     text = data.decode("utf-8", errors="replace")
-    lines = text.splitlines()
+    # (a backslash at the end of a line continues it; indented lines count as any other)
+    lines = [ln.lstrip() for ln in re.sub(r"\\\r?\n", " ", text).splitlines()]
     total = sum(1 for ln in lines if ln.startswith(("v ", "v\t")))
     seen = 0
     for lineno, line in enumerate(lines, 1):

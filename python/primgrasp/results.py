@@ -476,7 +476,7 @@ def load_results(path: str | Path) -> PlanResult:
     except RecursionError as e:
         raise ResultsError(f"{p}: not a results file: nested too deeply") from e
     except ValueError as e:  # an integer of more digits than Python converts
-        raise ResultsError(f"{p}: not valid JSON: {excerpt(str(e), 120)}") from e
+        raise ResultsError(f"{p}: not valid JSON: {clip(str(e), 120)}") from e
     finally:
         if collecting:
             gc.enable()

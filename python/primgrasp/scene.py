@@ -386,13 +386,23 @@ def load_mesh(
     try:
         with warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore", RuntimeWarning)
-            mesh = trimesh.load(p, force="mesh", process=True)
+            # (unprocessed first: processing drops the faces of a vertex of nan in silence)
+            mesh = trimesh.load(p, force="mesh", process=False)
+            if isinstance(mesh, trimesh.Trimesh):
+                bad = ~np.all(np.isfinite(np.asarray(mesh.vertices)), axis=1)
+                if np.any(bad):
+                    n = int(bad.sum())
+                    raise SceneError(
+                        f"{prefix}{p}: broken mesh: {n} {'vertex is' if n == 1 else 'vertices are'}"
+                        f" not finite (nan or inf), the first vertex {int(np.argmax(bad))}"
+                    )
+                mesh.process()
+    except SceneError:
+        raise
     except Exception as e:  # trimesh raises many types; report them all with the file
-        raise SceneError(f"{prefix}{p}: cannot load mesh: {excerpt(str(e), 200)}") from e
+        raise SceneError(f"{prefix}{p}: cannot load mesh: {clip(str(e), 200)}") from e
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
         raise SceneError(f"{prefix}{p}: cannot load mesh: no triangles found")
-    if not np.all(np.isfinite(mesh.vertices)):
-        raise SceneError(f"{prefix}{p}: broken mesh: a vertex is not finite (nan or inf)")
     with np.errstate(all="ignore"):
         if not mesh.area > 0:
             raise SceneError(f"{prefix}{p}: the mesh has no triangle with an area")
@@ -858,7 +868,7 @@ def load_scene(path: str | Path) -> Scene:
     except RecursionError as e:  # (MAX_YAML_DEPTH should come first; this is a backstop)
         raise SceneError(f"{p}: not valid YAML: nested too deeply") from e
     except ValueError as e:  # a scalar the resolvers took for a number that is not one
-        raise SceneError(f"{p}: not valid YAML: {excerpt(str(e), 200)}") from e
+        raise SceneError(f"{p}: not valid YAML: {clip(str(e), 200)}") from e
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         if mark is not None:
