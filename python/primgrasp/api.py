@@ -11,6 +11,7 @@ from the calling thread while it runs.
 
 from __future__ import annotations
 
+import re
 import warnings
 from collections.abc import Callable
 from typing import Any
@@ -19,6 +20,7 @@ import numpy as np
 
 from primgrasp import _core
 from primgrasp.hands import Hand, load_hand
+from primgrasp.excerpt import excerpt
 from primgrasp.quality import MEASURES, Measure
 from primgrasp.results import PlanResult, from_core
 from primgrasp.scene import Primitive, Scene, SceneError, object_arrays
@@ -34,7 +36,7 @@ def _primitive_arg(p: Primitive) -> tuple[str, list[float], list[float], list[fl
 def _count(value: object, where: str) -> int:
     """A non-negative integer argument (not a bool or a float), or a SceneError naming it."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise SceneError(f"{where}: expected an integer, got {value!r}")
+        raise SceneError(f"{where}: expected an integer, got {excerpt(value)}")
     if value < 0:
         raise SceneError(f"{where}: must be >= 0, got {value}")
     return int(value)
@@ -58,6 +60,42 @@ def _sampling_arg(p: Primitive, i: int = 0) -> tuple[int, int, int, int, list[in
 
 
 SAMPLING_FIELDS = ("planes", "divisions", "rotations", "flips")
+
+
+def _field_as_written(msg: str, scene: Scene) -> str:
+    """A core error's field as a scene file names it: ``primitives[0].wxyz`` is
+    ``object.primitives[0].pose.wxyz``, ``vertices[3]`` the mesh's, an obstacle index past the
+    scene's obstacles the table."""
+    n_obstacles = sum(1 for ob in scene.workcell.obstacles if ob.kind != "table")
+
+    def obstacle(m: re.Match[str]) -> str:
+        i = int(m.group(1))
+        return "table" if i >= n_obstacles else f"obstacles[{i}]"
+
+    rules: tuple[tuple[str, Any], ...] = (
+        (r"^primitives\[(\d+)\]\.(position|wxyz)", r"object.primitives[\1].pose.\2"),
+        (r"^primitives\[(\d+)\]", r"object.primitives[\1]"),
+        (r"^(vertices|triangles)\b", r"object.mesh: \1"),
+        (r"^cog\b", "object.cog"),
+        (r"^object_pose\.", "object.pose."),
+        (r"^arm\.(position|wxyz)", r"arm.base.\1"),
+        (r"^obstacles\[(\d+)\]\.(position|wxyz)", None),
+        (r"^obstacles\[(\d+)\]", None),
+    )
+    for pattern, repl in rules:
+        m = re.match(pattern, msg)
+        if m is None:
+            continue
+        if repl is None:  # an obstacle: by index, the table last
+            head = obstacle(m) + (f".pose.{m.group(2)}" if m.lastindex == 2 else "")
+            return head + msg[m.end() :]
+        return re.sub(pattern, repl, msg, count=1)
+    return msg
+
+
+def _core_error(scene: Scene, e: ValueError) -> SceneError:
+    """A SceneError naming the scene's file (or source) and the field as it is written there."""
+    return SceneError(f"{scene.source}: {_field_as_written(str(e), scene)}")
 
 
 def scene_summary(scene: Scene, hand: Hand | None = None) -> dict[str, Any]:
@@ -129,7 +167,7 @@ def plan(
     """
     dens = density or scene.density
     if dens not in DENSITIES:
-        raise SceneError(f"density: expected one of {', '.join(DENSITIES)}, got {dens!r}")
+        raise SceneError(f"density: expected one of {', '.join(DENSITIES)}, got {excerpt(dens)}")
     threads = _count(threads, "threads")
     if threads > MAX_THREADS:
         raise SceneError(f"threads: expected 0 (one per core) to {MAX_THREADS}, got {threads}")
@@ -138,7 +176,7 @@ def plan(
     if not 3 <= edges <= MAX_FRICTION_EDGES:
         raise SceneError(f"friction_edges: expected 3 to {MAX_FRICTION_EDGES}, got {edges}")
     if quality not in MEASURES:
-        raise SceneError(f"quality: expected one of {', '.join(MEASURES)}, got {quality!r}")
+        raise SceneError(f"quality: expected one of {', '.join(MEASURES)}, got {excerpt(quality)}")
     h = scene.hand_model if hand is None else (hand if isinstance(hand, Hand) else load_hand(hand))
     link_materials = {
         k: m for k, m in scene.hand_materials.items() if k == "*" or k in h.link_names
@@ -146,37 +184,40 @@ def plan(
     o = scene.object
     w = scene.workcell
     v, f = object_arrays(o)
-    overrides = [_sampling_arg(p, i) for i, p in enumerate(o.primitives)]
-    raw = _core.plan(
-        v,
-        f,
-        [_primitive_arg(p) for p in o.primitives],
-        o.material,
-        o.mass,
-        list(o.cog),
-        density=dens,
-        overrides=overrides if any(x is not None for x in overrides) else [],
-        threads=threads,
-        friction_edges=edges,
-        link_materials=sorted(link_materials.items(), key=lambda kv: kv[0] != "*"),
-        friction_pairs=list(scene.friction),
-        object_pose=(list(w.object_position), list(w.object_wxyz)),
-        obstacles=[
-            (
-                ob.name,
-                np.ascontiguousarray(ob.mesh.vertices, dtype=np.float64),
-                np.ascontiguousarray(ob.mesh.faces, dtype=np.int64),
-                list(ob.position),
-                list(ob.wxyz),
-                ob.material,
-            )
-            for ob in w.obstacles
-        ],
-        arm=None if w.arm is None else (w.arm.name, list(w.arm.position), list(w.arm.wxyz)),
-        quality=quality,
-        progress=progress,
-        hand=h.core,
-    )
+    try:
+        overrides = [_sampling_arg(p, i) for i, p in enumerate(o.primitives)]
+        raw = _core.plan(
+            v,
+            f,
+            [_primitive_arg(p) for p in o.primitives],
+            o.material,
+            o.mass,
+            list(o.cog),
+            density=dens,
+            overrides=overrides if any(x is not None for x in overrides) else [],
+            threads=threads,
+            friction_edges=edges,
+            link_materials=sorted(link_materials.items(), key=lambda kv: kv[0] != "*"),
+            friction_pairs=list(scene.friction),
+            object_pose=(list(w.object_position), list(w.object_wxyz)),
+            obstacles=[
+                (
+                    ob.name,
+                    np.ascontiguousarray(ob.mesh.vertices, dtype=np.float64),
+                    np.ascontiguousarray(ob.mesh.faces, dtype=np.int64),
+                    list(ob.position),
+                    list(ob.wxyz),
+                    ob.material,
+                )
+                for ob in w.obstacles
+            ],
+            arm=None if w.arm is None else (w.arm.name, list(w.arm.position), list(w.arm.wxyz)),
+            quality=quality,
+            progress=progress,
+            hand=h.core,
+        )
+    except ValueError as e:  # the core's own checks (the second layer): name the file too
+        raise _core_error(scene, e) from e
     _warn_preshape_fallbacks(h, raw["candidates"])
     if not raw["candidates"]:
         warnings.warn(
@@ -185,7 +226,18 @@ def plan(
             " span",
             stacklevel=2,
         )
-    return from_core(raw, {**scene_summary(scene, h), "quality": quality})
+    # Every setting that decides a number in the results, so that readers (gws, the viewer,
+    # the report) recompute the wrench space the planner scored: the core's torque scale is
+    # the largest distance from the centre of gravity to a mesh vertex.
+    torque_scale = float(np.linalg.norm(v - np.asarray(o.cog), axis=1).max())
+    planner = {
+        "density": dens,
+        "friction_edges": edges,
+        "quality": quality,
+        "torque_scale": torque_scale,
+        "primgrasp_version": _core.__version__,
+    }
+    return from_core(raw, {**scene_summary(scene, h), "quality": quality, "planner": planner})
 
 
 def _warn_preshape_fallbacks(hand: Hand, candidates: list[dict[str, Any]]) -> None:
@@ -205,9 +257,12 @@ def generate_candidates(scene: Scene, *, density: Density | None = None) -> list
     section 4), without testing them: each a dict with ``primitive``, ``preshape`` and ``start``
     (``position`` m, unit ``approach``, unit ``thumb``)."""
     prims = scene.object.primitives
-    overrides = [_sampling_arg(p, i) for i, p in enumerate(prims)]
-    return _core.generate_candidates(
-        [_primitive_arg(p) for p in prims],
-        density=density or scene.density,
-        overrides=overrides if any(x is not None for x in overrides) else [],
-    )
+    try:
+        overrides = [_sampling_arg(p, i) for i, p in enumerate(prims)]
+        return _core.generate_candidates(
+            [_primitive_arg(p) for p in prims],
+            density=density or scene.density,
+            overrides=overrides if any(x is not None for x in overrides) else [],
+        )
+    except ValueError as e:
+        raise _core_error(scene, e) from e

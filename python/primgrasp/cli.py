@@ -9,8 +9,9 @@ Bad input ends with exit status 2 and one line naming the file, field and expect
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, TextIO
 
 import typer
 from rich import box
@@ -24,6 +25,7 @@ from primgrasp.api import plan as run_plan
 from primgrasp.cli_primitives import primitives as primitives_command
 from primgrasp.cli_view import gws, report, view, view_plan_result
 from primgrasp.examples import EXAMPLES
+from primgrasp.excerpt import excerpt
 from primgrasp.quality import MEASURES
 from primgrasp.results import PlanResult, ResultsError
 from primgrasp.scene import Scene, SceneError, example_scene, load_scene
@@ -36,6 +38,25 @@ app = typer.Typer(
 )
 console = Console()
 err = Console(stderr=True)
+
+
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
+    """A warning as one line on stderr (``warning: scene.yaml: ...``), without Python's source
+    location and code line."""
+    err.print(f"[yellow]warning:[/] {escape(str(message))}", highlight=False, soft_wrap=True)
+
+
+@app.callback()
+def main() -> None:
+    """Grasp planning with shape primitives (Miller et al., ICRA 2003) for the Barrett hand."""
+    warnings.showwarning = _show_warning
 
 
 def _fail(msg: str) -> typer.Exit:
@@ -161,11 +182,11 @@ def plan(
 ) -> None:
     """Plan grasps of an object: generate candidates, test each, rank by epsilon quality."""
     if density is not None and density not in DENSITIES:
-        raise _fail(f"--density: expected one of {', '.join(DENSITIES)}, got {density!r}")
+        raise _fail(f"--density: expected one of {', '.join(DENSITIES)}, got {excerpt(density)}")
     if threads < 0:
         raise _fail(f"--threads: must be >= 0, got {threads}")
     if quality not in MEASURES:
-        raise _fail(f"--quality: expected one of {', '.join(MEASURES)}, got {quality!r}")
+        raise _fail(f"--quality: expected one of {', '.join(MEASURES)}, got {excerpt(quality)}")
     if top < 0:
         raise _fail(f"--top: must be >= 0, got {top}")
     if view_after and not 0 <= port <= 65535:
@@ -218,7 +239,7 @@ def candidates(
 ) -> None:
     """List the grasp starting positions the rules generate (paper section 4), untested."""
     if density is not None and density not in DENSITIES:
-        raise _fail(f"--density: expected one of {', '.join(DENSITIES)}, got {density!r}")
+        raise _fail(f"--density: expected one of {', '.join(DENSITIES)}, got {excerpt(density)}")
     scene = _scene(scene_file, example)
     try:
         cands = generate_candidates(scene, density=density)

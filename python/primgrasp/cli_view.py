@@ -18,6 +18,8 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.console import Console
 
+from primgrasp.excerpt import excerpt
+
 if TYPE_CHECKING:
     from primgrasp.results import PlanResult
     from primgrasp.viewer.app import GraspViewer
@@ -29,6 +31,14 @@ err = Console(stderr=True)
 def _fail(msg: str) -> typer.Exit:
     err.print(f"[bold red]error:[/] {msg}", highlight=False, soft_wrap=True)
     return typer.Exit(code=2)
+
+
+def _named(results_file: Path | None, e: Exception) -> str:
+    """An error about what a results file refers to (its mesh, ...), naming the file."""
+    msg = str(e)
+    if results_file is None or msg.startswith(str(results_file)):
+        return msg
+    return f"{results_file}: {msg}"
 
 
 def _load(results_file: Path) -> PlanResult:
@@ -70,7 +80,7 @@ def _serve(
             on_ready=ready,
         )
     except SceneError as e:
-        raise _fail(str(e)) from e
+        raise _fail(_named(results_path, e)) from e
     except OSError as e:
         raise _fail(f"--port {port}: cannot serve on {host}: {e.strerror or e}") from e
 
@@ -112,7 +122,7 @@ def report(
     try:
         files = build_report(result, out_dir, top=top, results_path=results_file)
     except SceneError as e:
-        raise _fail(str(e)) from e
+        raise _fail(_named(results_file, e)) from e
     except OSError as e:
         raise _fail(f"{out_dir}: cannot write the report: {e.strerror or e}") from e
     n = 1 + len(files.grasp_images) + len(files.plots)
@@ -153,7 +163,8 @@ def gws(
             held[name.strip()] = float(value)
         except ValueError:
             raise _fail(
-                f"--fixed: expected NAME=VALUE with NAME one of {', '.join(g.AXES)}, got {item!r}"
+                f"--fixed: expected NAME=VALUE with NAME one of {', '.join(g.AXES)},"
+                f" got {excerpt(item)}"
             ) from None
     try:
         space = g.grasp_wrench_space(result, result.grasps[rank - 1])
@@ -173,7 +184,7 @@ def gws(
     except g.WrenchSpaceError as e:
         raise _fail(f"--axes: {e}") from e
     except SceneError as e:
-        raise _fail(str(e)) from e
+        raise _fail(_named(results_file, e)) from e
     except OSError as e:
         raise _fail(f"{out}: cannot write: {e.strerror or e}") from e
     w = space.weakest
