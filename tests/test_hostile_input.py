@@ -341,7 +341,7 @@ def test_an_unhashable_example_is_an_error(tmp_path: Path) -> None:
 
 def test_empty_hand_materials_and_obstacles_are_still_empty(tmp_path: Path) -> None:
     s = load_scene(write_scene(tmp_path, SCENE + "hand: {materials: }\nobstacles:\n"))
-    assert dict(s.hand_materials) == {"*": "plastic"} and not s.workcell.obstacles
+    assert dict(s.hand_materials) == {} and not s.workcell.obstacles  # the hand's own materials
     assert pg.example_scene("mug").object.name == "mug"
 
 

@@ -19,8 +19,8 @@ from typing import Any
 import numpy as np
 
 from primgrasp import _core
-from primgrasp.hands import Hand, load_hand
 from primgrasp.excerpt import excerpt
+from primgrasp.hands import Hand, load_hand
 from primgrasp.quality import MEASURES, Measure
 from primgrasp.results import PlanResult, from_core
 from primgrasp.scene import Primitive, Scene, SceneError, object_arrays

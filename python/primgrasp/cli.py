@@ -26,6 +26,7 @@ from primgrasp.cli_primitives import primitives as primitives_command
 from primgrasp.cli_view import gws, report, view, view_plan_result
 from primgrasp.examples import EXAMPLES
 from primgrasp.excerpt import excerpt
+from primgrasp.hands import BUILTIN_HANDS, Hand, HandError, load_hand
 from primgrasp.quality import MEASURES
 from primgrasp.results import PlanResult, ResultsError
 from primgrasp.scene import Scene, SceneError, example_scene, load_scene
@@ -34,7 +35,7 @@ from primgrasp.typed import DENSITIES
 app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
-    help="Grasp planning with shape primitives (Miller et al., ICRA 2003) for the Barrett hand.",
+    help="Grasp planning with shape primitives (Miller et al., ICRA 2003) for any robot hand.",
 )
 console = Console()
 err = Console(stderr=True)
@@ -55,7 +56,7 @@ def _show_warning(
 
 @app.callback()
 def main() -> None:
-    """Grasp planning with shape primitives (Miller et al., ICRA 2003) for the Barrett hand."""
+    """Grasp planning with shape primitives (Miller et al., ICRA 2003) for any robot hand."""
     warnings.showwarning = _show_warning
 
 
@@ -106,7 +107,8 @@ def _scene(scene_file: Path | None, example: str | None) -> Scene:
 def summary_table(result: PlanResult, name: str) -> Table:
     """The paper's Table 1 for one object: tested, force-closure found, time, time per F-C."""
     s = result.summary
-    t = Table(title="Planner performance (paper Table 1)")
+    hand = result.scene.get("hand", {}).get("name", "barrett_bh8") if result.scene else ""
+    t = Table(title=f"Planner performance (paper Table 1), hand {hand}")
     for col in ("object", "tested grasps", "found F-C grasps", "time", "time / F-C grasp"):
         t.add_column(col, justify="right" if col != "object" else "left")
     per = s.seconds_per_force_closure
@@ -179,6 +181,18 @@ def plan(
         bool, typer.Option("--view", help="Then serve the interactive viewer (Ctrl-C stops).")
     ] = False,
     port: Annotated[int, typer.Option(help="Viewer port with --view (0: any free port).")] = 8080,
+    hand: Annotated[
+        str | None,
+        typer.Option(
+            help=f"Hand: a built-in ({', '.join(BUILTIN_HANDS)}) or a URDF/MJCF file"
+            " (default: the scene's).",
+            show_default=False,
+        ),
+    ] = None,
+    hand_profile: Annotated[
+        Path | None,
+        typer.Option(help="Grasp profile YAML for a --hand file.", show_default=False),
+    ] = None,
 ) -> None:
     """Plan grasps of an object: generate candidates, test each, rank by epsilon quality."""
     if density is not None and density not in DENSITIES:
@@ -193,6 +207,14 @@ def plan(
         # (checked before the plan, not after it)
         raise _fail(f"--port: expected 0 (any free port) to 65535, got {port}")
     scene = _scene(scene_file, example)
+    chosen: Hand | None = None
+    if hand_profile is not None and hand is None:
+        raise _fail("--hand-profile: give the hand file with --hand")
+    if hand is not None:
+        try:
+            chosen = load_hand(hand, hand_profile)
+        except HandError as e:
+            raise _fail(str(e)) from e
     with Progress(
         TextColumn("[bold]testing grasps"),
         BarColumn(),
@@ -209,7 +231,12 @@ def plan(
 
         try:
             result = run_plan(
-                scene, density=density, threads=threads, quality=quality, progress=progress
+                scene,
+                density=density,
+                threads=threads,
+                quality=quality,
+                progress=progress,
+                hand=chosen,
             )
         except (SceneError, ValueError) as e:
             raise _fail(str(e)) from e

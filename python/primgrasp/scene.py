@@ -25,8 +25,8 @@ import numpy as np
 import trimesh
 import yaml
 
-from primgrasp.hands import Hand, HandError, load_hand
 from primgrasp.excerpt import clip, excerpt
+from primgrasp.hands import BUILTIN_HANDS, Hand, HandError, load_hand
 from primgrasp.meshcheck import MeshFileError, check_mesh_file
 from primgrasp.typed import (
     DENSITIES,
@@ -623,6 +623,12 @@ def _read_hand(r: _Reader, h: Mapping[str, Any], base: Path) -> tuple[Hand, dict
     if key in ("name", "builtin"):
         if "profile" in h:
             raise r.fail("hand.profile", "a built-in hand carries its own profile")
+        if value not in BUILTIN_HANDS:
+            raise r.fail(
+                f"hand.{key}",
+                f"no built-in hand {excerpt(value)}; expected one of {', '.join(BUILTIN_HANDS)}"
+                " (a hand file goes in hand.urdf or hand.mjcf)",
+            )
         try:
             hand = load_hand(value, **dict(params))
         except HandError as e:

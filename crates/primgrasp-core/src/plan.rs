@@ -139,7 +139,15 @@ pub fn candidates(scene: &Scene, options: &PlanOptions) -> Result<Vec<Candidate>
         )));
     }
     let overrides = if options.sampling_overrides.is_empty() { vec![None; n] } else { options.sampling_overrides.clone() };
-    Ok(generate_all(&scene.object.primitives, options.density, &overrides)?)
+    let mut out = generate_all(&scene.object.primitives, options.density, &overrides)?;
+    // A hand whose profile asks for another start distance starts that far from the surface,
+    // on the same approach line.
+    if let Some(standoff) = scene.hand.standoff {
+        for c in &mut out {
+            c.position += c.approach.into_inner() * (START_DISTANCE - standoff);
+        }
+    }
+    Ok(out)
 }
 
 /// Plan grasps of `scene`: generate, test every candidate in parallel, rank. `progress` counts
@@ -182,7 +190,13 @@ pub fn plan_cancellable(
         frictions.iter().find(|(id, b, _)| *id == link && *b == body).map_or(0.0, |(_, _, mu)| *mu)
     };
     let world = scene.workcell.world(&scene.object);
-    let reach = |palm: &crate::math::Pose| scene.workcell.reach(&world, palm);
+    // The arm carries the hand's palm frame at the profile's mount on its tool frame.
+    let mount_inv = scene.hand.mount.map(|m| m.inverse());
+    let world_ref = &world;
+    let reach = move |palm: &crate::math::Pose| match mount_inv {
+        Some(m) => scene.workcell.reach(world_ref, &(palm * m)),
+        None => scene.workcell.reach(world_ref, palm),
+    };
     let mut sim = options.sim;
     if !sim.max_approach.is_finite() {
         sim.max_approach = START_DISTANCE + 2.0 * scene.object.bounding_radius();
