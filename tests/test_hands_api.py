@@ -31,13 +31,16 @@ BARRETT_PINS = {
 TWO_FINGER_URDF = """<?xml version="1.0"?>
 <robot name="pinch">
   <link name="base">
-    <collision><origin xyz="0 0 -0.02"/><geometry><box size="0.06 0.12 0.04"/></geometry></collision>
+    <collision><origin xyz="0 0 -0.02"/>
+      <geometry><box size="0.06 0.12 0.04"/></geometry></collision>
   </link>
   <link name="left">
-    <collision><origin xyz="0 0.005 0.03"/><geometry><box size="0.02 0.01 0.06"/></geometry></collision>
+    <collision><origin xyz="0 0.005 0.03"/>
+      <geometry><box size="0.02 0.01 0.06"/></geometry></collision>
   </link>
   <link name="right">
-    <collision><origin xyz="0 -0.005 0.03"/><geometry><box size="0.02 0.01 0.06"/></geometry></collision>
+    <collision><origin xyz="0 -0.005 0.03"/>
+      <geometry><box size="0.02 0.01 0.06"/></geometry></collision>
   </link>
   <joint name="slide_l" type="prismatic">
     <parent link="base"/><child link="left"/><axis xyz="0 1 0"/>
@@ -94,7 +97,7 @@ def _box_scene(hand: dict, width: float = 0.04) -> dict:
 
 
 def test_a_urdf_hand_in_a_scene_file_plans_with_its_own_names(tmp_path: Path) -> None:
-    urdf, prof = _pinch_files(tmp_path)
+    _pinch_files(tmp_path)
     (tmp_path / "block.obj").write_text(_box_obj(0.04, 0.04, 0.08))
     scene_file = tmp_path / "scene.yaml"
     scene_file.write_text(
@@ -176,7 +179,7 @@ def test_a_missing_preshape_falls_back_and_says_so_once(tmp_path: Path) -> None:
 
 
 def test_scene_hand_errors_name_the_field(tmp_path: Path) -> None:
-    urdf, prof = _pinch_files(tmp_path)
+    urdf, _ = _pinch_files(tmp_path)
     base = _box_scene({"builtin": "nope"})
     base["object"] = {"example": "mug"}
     with pytest.raises(SceneError, match=r"hand\.builtin: .*no built-in hand 'nope'"):
@@ -185,7 +188,7 @@ def test_scene_hand_errors_name_the_field(tmp_path: Path) -> None:
     with pytest.raises(SceneError, match=r"hand\.materials\.finger9\.distal: unknown link"):
         scene_from_dict(base)
     base["hand"] = {"urdf": str(tmp_path / "missing.urdf")}
-    with pytest.raises(SceneError, match="missing.urdf"):
+    with pytest.raises(SceneError, match=r"missing\.urdf"):
         scene_from_dict(base)
     bad = tmp_path / "bad.yaml"
     bad.write_text(PINCH_PROFILE.replace("close: {slide_l: -1.0}", "close: {slide_x: -1.0}"))
