@@ -1,4 +1,5 @@
-//! The Barrett BH8 hand (paper section 3), built from the numbers in graspit-facts.md section 1.
+//! The Barrett BH8 hand (paper section 3), built from the numbers in docs/barrett.md (GraspIt!'s
+//! Barrett model).
 //!
 //! Palm frame: approach along +z, the palm contact face at z = 0, the thumb on the -y side.
 //! Finger bases (mm, composed left to right): finger 1 `T(25, 0, -1) Ry(180)`, finger 2
