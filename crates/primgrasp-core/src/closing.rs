@@ -32,8 +32,9 @@
 //! is tried, towards the Newton estimate from the closest points' approach speed and at most
 //! twice the safe one; such a step moves a link at most twice its clearance, far less than any
 //! link's thickness, so an overlap is seen at the next query and the step is taken back and
-//! replaced by the safe one. A prismatic joint moves every point of its links by `|r_j| ds`
-//! exactly: its safe step is the exact linear sweep's, to the gap.
+//! replaced by the safe one. A group of prismatic joints only translates its links (every point
+//! by the same vector): its step is the exact linear sweep of each link to `gap/2` (parry's
+//! shape cast, as the approach uses), in one query instead of many.
 //!
 //! **The hand against itself.** The hand's own links are bodies for each other, except pairs
 //! joined by a joint, pairs the hand file excludes, and pairs already within the gap in the
@@ -346,6 +347,33 @@ impl TrialContext<'_> {
                 if at_limit {
                     self.stop_rigid_couplings(g, &mut moving);
                     changed = true;
+                    continue;
+                }
+                // A group that only translates (prismatic joints): the exact linear sweep of each
+                // link to the target distance, as the approach does, in one query.
+                if g.joints.iter().all(|&j| hand.joints[j].is_prismatic()) {
+                    let lead_room = room(hand, g.joints[0], st.q[g.joints[0]], g.rates[0]);
+                    let mut ds = lead_room;
+                    for (l, _) in &ms {
+                        let mut v = Vec3::zeros();
+                        for (k, &j) in g.joints.iter().enumerate() {
+                            if cm.ancestors[*l].contains(&j) {
+                                v += (palm * hand.joint_frame(j, &poses)).rotation * hand.joints[j].axis().unwrap_or_else(Vec3::z) * g.rates[k];
+                            }
+                        }
+                        let speed = v.norm();
+                        if speed <= 0.0 {
+                            continue;
+                        }
+                        let pose_l = palm * poses[*l].unwrap_or_else(Pose::identity);
+                        if let Some((t, _)) = self.world.sweep(&hand.links[*l], &pose_l, &(v / speed), speed * ds, target) {
+                            ds = ds.min(t / speed);
+                        }
+                    }
+                    steps[gi] = Some(ds);
+                    for (l, m) in ms {
+                        motions[l] = Some(m);
+                    }
                     continue;
                 }
                 // The step: safe, or accelerated toward the Newton estimate.

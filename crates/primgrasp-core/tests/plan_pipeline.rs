@@ -70,3 +70,17 @@ fn out_of_range_options_are_refused() {
     let e = run(PlanOptions { threads: 1025, ..Default::default() });
     assert!(e.contains("threads: expected 0 (one per core) to 1024"), "{e}");
 }
+
+#[test]
+fn a_hand_standoff_moves_every_start_along_its_approach() {
+    // The rules start 80 mm out; a profile's standoff of 50 mm starts 30 mm further in.
+    let mut scene = common::cylinder_scene(0.035, 0.12, "glass");
+    let base = primgrasp_core::plan::candidates(&scene, &Default::default()).unwrap();
+    scene.hand.standoff = Some(0.05);
+    let moved = primgrasp_core::plan::candidates(&scene, &Default::default()).unwrap();
+    assert_eq!(base.len(), moved.len());
+    assert!(!base.is_empty());
+    for (a, b) in base.iter().zip(&moved) {
+        assert!(((b.position - a.position) - a.approach.into_inner() * 0.03).norm() < 1e-12);
+    }
+}
