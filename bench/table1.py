@@ -6,7 +6,7 @@ Plans the built-in mug, phone, flask and airplane, and GraspIt!'s own mug, phone
 ../shared/data/graspit-objects is present (with GraspIt's materials: links wood, palm plastic),
 and prints tested, force-closure found, wall time (best of --repeat), time per candidate and
 time per force-closure grasp, next to the paper's 2003 figures and GraspIt!'s measured ones
-(graspit-facts.md section 8), with the speed-up ratio.
+(bench/README.md, "GraspIt!'s own runs"), with the speed-up ratio.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ PAPER = {
     "flask": (128, 41, 478.0),
     "airplane": (88, 19, 200.0),
 }
-GRASPIT = {  # graspit-facts.md section 8: (candidates, force closure, seconds), default density
+GRASPIT = {  # bench/README.md, GraspIt!'s own runs: (candidates, force closure, seconds)
     ("mug", "default"): (72, 53, 12.5),
     ("mug", "coarse"): (20, 14, 2.8),
     ("mug", "fine"): (752, 615, 166.0),

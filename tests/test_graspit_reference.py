@@ -36,7 +36,7 @@ def test_graspit_mug_gives_graspits_candidate_count(graspit_data: Path) -> None:
     counts = {
         d: len(pg.generate_candidates(scene, density=d)) for d in ("coarse", "default", "fine")
     }
-    assert counts == {"coarse": 20, "default": 72, "fine": 752}  # graspit-facts.md section 8
+    assert counts == {"coarse": 20, "default": 72, "fine": 752}  # bench/README.md
 
 
 def test_graspit_mug_finds_at_least_graspits_force_closure_grasps(graspit_data: Path) -> None:

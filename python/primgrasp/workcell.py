@@ -3,8 +3,8 @@ place in the world and the robot arm that carries the hand.
 
 Every pose here is in the world frame: a position (3,) in metres and a unit quaternion
 (w, x, y, z). Obstacle meshes are in their own frame, placed by their pose. A table is a box
-whose top face is at ``height``. The only built-in arm is the Puma 560 (graspit-facts.md
-section 7); its ``base`` pose places its DH frame 0 (the shoulder) in the world.
+whose top face is at ``height``. The only built-in arm is the Puma 560 (docs/puma560.md); its
+``base`` pose places its DH frame 0 (the shoulder) in the world.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 //! "the coefficient of friction for each contact [comes from] a lookup table of material
 //! types").
 //!
-//! The default table holds GraspIt!'s defaults (graspit-facts.md section 6); the table is
+//! The default table holds GraspIt!'s defaults (docs/friction.md); the table is
 //! symmetric, and `frictionless` gives 0 with anything. Users may add materials and pairs.
 
 use std::collections::BTreeMap;

@@ -10,7 +10,7 @@
 //! its joints in their closing direction by conservative advancement, a touching link stops the
 //! joints before it, breakaway joints go on, and the hand's links are bodies for each other.
 //!
-//! **Back-off** (graspit-facts.md section 4). When no link touches the object after closing, or
+//! **Back-off** (docs/test-procedure.md). When no link touches the object after closing, or
 //! the quality is 0, the hand backs off `backoff_step` (4 mm) along -approach from the approach
 //! stop, re-opens to the preshape, is rejected on collision, and closes again; up to
 //! `backoff_max_steps` (20) times, accepting the first grasp with quality > 0.

@@ -1,4 +1,4 @@
-//! The Puma 560 (graspit-facts.md section 7) and the closed-form inverse kinematics of its
+//! The Puma 560 (docs/puma560.md) and the closed-form inverse kinematics of its
 //! geometry.
 //!
 //! # Model
@@ -18,7 +18,7 @@
 //! with z up (joint 1's axis). The floor is at `z = -0.67` in that frame: place the base
 //! 0.67 m above the floor. Frames 4, 5 and 6 share their origin, the wrist centre.
 //!
-//! Barrett mount (GraspIt's Puma world, facts section 7): the palm frame is frame 6 translated
+//! Barrett mount (GraspIt's Puma world, docs/puma560.md): the palm frame is frame 6 translated
 //! 175.05 mm along its z axis with no rotation, so the palm's +z (the approach direction) is
 //! frame 6's +z, the axis of joint 6: `tool = Tz(0.17505)`.
 //!
@@ -103,7 +103,7 @@ pub const PUMA560_HOME: [f64; 6] = [0.0, deg(45.0), deg(-180.0), 0.0, deg(-45.0)
 /// The link material of the arm.
 pub const PUMA560_MATERIAL: &str = "metal";
 
-/// `(d, a, alpha, lower, upper)` per joint in mm and degrees, as in the facts sheet.
+/// `(d, a, alpha, lower, upper)` per joint in mm and degrees, as in docs/puma560.md.
 const DH_MM_DEG: [(f64, f64, f64, f64, f64); 6] = [
     (0.0, 0.0, 90.0, -160.0, 160.0),
     (0.0, 431.8, 0.0, -40.0, 215.0),

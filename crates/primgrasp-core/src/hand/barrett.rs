@@ -12,12 +12,12 @@
 //! | proximal | q + 5 | 70 | 0 | q in 0..144 deg |
 //! | distal | q/3 + 40 | 55 | 0 | coupled value 0..48 deg |
 //!
-//! The distal joint follows q/3 while the finger closes freely. The facts sheet gives its range
+//! The distal joint follows q/3 while the finger closes freely. docs/barrett.md gives its range
 //! as 0..144 deg of the flexion DOF, which through the 1/3 coupling is a distal joint range of
 //! 0..48 deg: the real BH8's fingertip range. Breakaway moves the distal within that range.
 //!
-//! Link geometry is ours: convex boxes and hulls sized to the link bounding boxes of the facts
-//! sheet (palm 89.0 x 108.9 x 95.7 mm, knuckle 76.3 x 47.3 x 24.8, proximal 91.8 x 26.7 x 18.9,
+//! Link geometry is ours: convex boxes and hulls sized to the bounding boxes of docs/barrett.md
+//! (palm 89.0 x 108.9 x 95.7 mm, knuckle 76.3 x 47.3 x 24.8, proximal 91.8 x 26.7 x 18.9,
 //! distal 67.5 x 19.9 x 23.0) within 0.15 mm, each in its link's DH frame. The knuckle's box
 //! stops at x = -30 mm (44.4 mm long): the rest of the sheet's 76.3 mm is the knuckle's base,
 //! which at every spread lies inside the palm block (below its contact face), where nothing
@@ -170,7 +170,7 @@ mod tests {
 
     #[test]
     fn fingertips_at_rest_match_graspit() {
-        // graspit-facts.md section 1 (docs/barrett.md): (+-25, 158.6, 44.0) and the thumb at
+        // docs/barrett.md: (+-25, 158.6, 44.0) and the thumb at
         // (0, -158.6, 44.0) mm.
         let hand = barrett_bh8();
         let s = open(&hand, 0.0);
@@ -265,7 +265,7 @@ mod tests {
             }
             (hi - lo) / 1e-3
         };
-        // The facts sheet's sizes (mm, docs/barrett.md), rounded there to 0.1 mm; our boxes may
+        // GraspIt!'s sizes (mm, docs/barrett.md), rounded there to 0.1 mm; our boxes may
         // differ from them by up to 0.15 mm (the rounding plus 0.1 mm of our own).
         let close = |got: Vector3<f64>, want: [f64; 3]| (0..3).all(|i| (got[i] - want[i]).abs() <= 0.15);
         let p = size(hand.link(LinkId(0)));

@@ -9,7 +9,7 @@ use crate::math::{pose_from_axes, Pose, Pt3, Vec3};
 /// One grasp starting position, in the object frame.
 ///
 /// The hand pose it implies has palm +z along `approach`, palm +y along `-thumb` and
-/// palm +x = y cross z (GraspIt's convention, graspit-facts.md section 3).
+/// palm +x = y cross z (GraspIt's convention, docs/generation.md).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Candidate {
     /// Index of the primitive (in the object's list) that generated it.

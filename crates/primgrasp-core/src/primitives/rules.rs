@@ -1,5 +1,5 @@
 //! The paper's grasp generation rules (section 4), with GraspIt's size gates and sample
-//! placement (graspit-facts.md section 3).
+//! placement (docs/generation.md).
 //!
 //! Every candidate starts [`START_DISTANCE`] out from a point `q` of the primitive's surface:
 //! `position = q - START_DISTANCE * approach`, where `approach` points into the primitive and lies
@@ -45,8 +45,8 @@
 //!   `N = (h cos phi, h sin phi, r)/s`, approach = -N, `q = (rho_k cos phi, rho_k sin phi, z_k)`.
 //!   Thumbs: wrapping `t = (-sin phi, cos phi, 0)`, then along the slant towards the apex
 //!   `(-r cos phi, -r sin phi, h)/s` (the axis projected perpendicular to the approach, i.e. in
-//!   the plane of approach and axis), each followed by its negative when `F = 2`. The facts
-//!   sheet gives no gate for these, nor for the apex grasp: none is applied.
+//!   the plane of approach and axis), each followed by its negative when `F = 2`. GraspIt!
+//!   gives no gate for these, nor for the apex grasp: none is applied.
 //! - apex end grasp (spherical preshape): `q = (0, 0, h/2)`, approach -z, `R` thumb rotations.
 //! - bottom end grasp (spherical preshape, gate `r <= CONE_BOTTOM_MAX_RADIUS`):
 //!   `q = (0, 0, -h/2)`, approach +z, `R` thumb rotations.

@@ -16,8 +16,8 @@
 //! - **flips** (1 or 2): the number of 180-degree rotations of the cylindrical preshape about the
 //!   approach; 2 adds, for every box or side grasp, the copy with the thumb reversed.
 //!
-//! Automatic choice (GraspIt's "mode 2" and its coarser and finer modes, graspit-facts.md
-//! section 3). Sizes are converted from metres to millimetres at this edge and truncated as C's
+//! Automatic choice (GraspIt's "mode 2" and its coarser and finer modes, docs/generation.md).
+//! Sizes are converted from metres to millimetres at this edge and truncated as C's
 //! `(int)` does; `r`, `h` and the box edges `x` are in mm, `s = sqrt(r^2 + h^2)` is a cone's
 //! slant height:
 //!
@@ -36,7 +36,7 @@
 //! | box | default | 2*(int)(x/100)+1 per edge | 8 * | 4 * | 1 |
 //! | box | fine | 2*(int)(x/50)+1 per edge | 8 * | 4 * | 2 |
 //!
-//! Entries marked `*` are not given by the facts sheet and are our choice: a cone follows the
+//! Entries marked `*` are our choice, not GraspIt!'s (docs/generation.md): a cone follows the
 //! cylinder row of the same density with the slant height in place of the height; a sphere
 //! follows the cylinder's divisions and rotations; a parameter a shape does not use (planes and
 //! flips for spheres, divisions and rotations for boxes) gets a valid neutral value (1, or the
