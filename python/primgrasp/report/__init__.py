@@ -120,7 +120,7 @@ def _trimesh_fallback(scene: model.SceneModel, result: PlanResult) -> str:
     s = trimesh.Scene()
     parts = [scene.object, *scene.obstacles]
     if result.grasps:
-        parts += model.grasp_parts(result.grasps[0], scene.scale)
+        parts += model.grasp_parts(result.grasps[0], scene.scale, scene.hand)
     for p in parts:
         m = trimesh.Trimesh(p.vertices, p.faces, process=False)
         m.visual.face_colors = [*p.color, int(255 * p.opacity)]
@@ -225,7 +225,10 @@ def build_report(
     grasp_data = [
         {
             "label": model.grasp_label(result, i),
-            "parts": [page.part_json(p) for p in model.grasp_parts(result.grasps[i], scene.scale)],
+            "parts": [
+                page.part_json(p)
+                for p in model.grasp_parts(result.grasps[i], scene.scale, scene.hand)
+            ],
             "arm": [page.part_json(p) for p in model.arm_parts(result, result.grasps[i])],
         }
         for i in range(n_view)
@@ -238,7 +241,11 @@ def build_report(
     }
     allv = np.vstack(
         [scene.object.vertices]
-        + [p.vertices for i in range(n_view) for p in model.hand_parts(result.grasps[i])]
+        + [
+            p.vertices
+            for i in range(n_view)
+            for p in model.hand_parts(result.grasps[i], scene.hand)
+        ]
     )
     lo, hi = allv.min(axis=0), allv.max(axis=0)
     center = (lo + hi) / 2

@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from dataclasses import replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from primgrasp.report import raster
 from primgrasp.results import PlanResult
@@ -30,19 +31,34 @@ def _see_through(parts: Sequence[model.Part], opacity: float = 0.3) -> list[mode
     return [replace(p, opacity=min(p.opacity, opacity)) for p in parts]
 
 
-def grasp_view(result: PlanResult, rank: int) -> tuple[np.ndarray, np.ndarray]:
-    """The view direction (3,) (target to eye) and camera up (3,) for a ranked grasp: the
-    approach direction points down the image (palm on top), seen three-quarter from the side
-    of the fingers' closing plane, as in the paper's Figure 5."""
-    g = result.grasps[rank]
-    c = result.candidates[g.candidate] if g.candidate < len(result.candidates) else None
-    if c is not None:
-        a, t = np.asarray(c.approach, float), np.asarray(c.thumb, float)
-    else:  # palm frame: approach along the palm's local +z, thumb along its local -y
-        rot = model.quat_matrix(g.wxyz)
-        a, t = rot[:, 2], -rot[:, 1]
+def approach_view(approach: ArrayLike, thumb: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """The view direction (3,) (target to eye) and camera up (3,) for a hand approaching along
+    ``approach`` with its thumb direction ``thumb``: the approach points down the image (palm
+    on top), seen three-quarter from the side, mostly along ``approach x thumb``, the palm
+    frame's x axis. The grasp profile puts every hand's palm frame so (approach +z, thumb -y,
+    docs/grasp-profile.md), so this is the same view for every hand: the Barrett's fingers'
+    closing plane, a parallel jaw's jaws side by side."""
+    a, t = np.asarray(approach, float), np.asarray(thumb, float)
     s = np.cross(a, t)
     return 0.7 * s + 0.5 * t - 0.5 * a, -a
+
+
+def palm_view(wxyz: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`approach_view` of a palm frame with rotation ``wxyz``: approach along its local
+    +z, thumb along its local -y."""
+    rot = model.quat_matrix(wxyz)
+    return approach_view(rot[:, 2], -rot[:, 1])
+
+
+def grasp_view(result: PlanResult, rank: int) -> tuple[np.ndarray, np.ndarray]:
+    """The view direction (3,) (target to eye) and camera up (3,) for a ranked grasp, as in
+    the paper's Figure 5: :func:`approach_view` of its candidate's approach and thumb (of the
+    grasp's palm frame when the candidate is missing)."""
+    g = result.grasps[rank]
+    c = result.candidates[g.candidate] if g.candidate < len(result.candidates) else None
+    if c is None:
+        return palm_view(g.wxyz)
+    return approach_view(c.approach, c.thumb)
 
 
 def grasp_image(
@@ -53,7 +69,7 @@ def grasp_image(
     workcell, the obstacles, table and arm around them see-through, so that they give the
     context without hiding the grasp."""
     g = result.grasps[rank]
-    grasp = [scene.object, *model.grasp_parts(g, scene.scale)]
+    grasp = [scene.object, *model.grasp_parts(g, scene.scale, scene.hand)]
     focus = np.vstack([p.vertices for p in grasp])
     parts = [*grasp, *_see_through([*scene.obstacles, *model.arm_parts(result, g)], 0.25)]
     view, up = grasp_view(result, rank)

@@ -10,11 +10,13 @@ viser is imported only when a viewer starts, so the geometry helpers work withou
 from primgrasp.viewer.app import GraspViewer, view_result
 from primgrasp.viewer.model import (
     OUTCOME_COLORS,
+    HandModel,
     Part,
     SceneModel,
     candidate_parts,
     contact_parts,
     grasp_parts,
+    hand_model,
     hand_parts,
     object_mesh,
     scene_model,
@@ -23,11 +25,13 @@ from primgrasp.viewer.model import (
 __all__ = [
     "OUTCOME_COLORS",
     "GraspViewer",
+    "HandModel",
     "Part",
     "SceneModel",
     "candidate_parts",
     "contact_parts",
     "grasp_parts",
+    "hand_model",
     "hand_parts",
     "object_mesh",
     "scene_model",

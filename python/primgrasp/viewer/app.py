@@ -119,7 +119,7 @@ class GraspViewer:
                 return
             self._rank = rank
             g = self.result.grasps[rank]
-            for link, (pos, q) in model.grasp_link_poses(g).items():
+            for link, (pos, q) in model.grasp_link_poses(g, self.scene.hand).items():
                 h = self._hand.get(link)
                 if h is not None:
                     h.position = tuple(float(x) for x in pos)
@@ -219,7 +219,7 @@ class GraspViewer:
             outcome = p.name.split("/", 1)[1]
             self._candidates[outcome] = self._mesh(f"/candidates/{outcome}", p)
         self._hand: dict[str, Any] = {}
-        for link, (v, f) in model.hand_link_meshes().items():
+        for link, (v, f) in model.hand_link_meshes(sc.hand).items():
             part = model.Part(link, "hand", v, f, model.HAND_COLOR)
             self._hand[link] = self._mesh(f"/hand/{link}", part, flat_shading=True)
         self._contact_nodes: list[Any] = []

@@ -1,12 +1,15 @@
 """The geometry of a plan result, independent of any renderer: triangle meshes ("parts") of the
-object, its primitives, obstacles, the Barrett hand of a grasp, contacts with friction cones and
+object, its primitives, obstacles, the hand of a grasp, contacts with friction cones and
 the candidate starting positions (the paper's Figure 4). The interactive viewer, the HTML report
 and the PNG renderer all draw these parts, so they show the same scene.
 
 Everything is in the object frame (the plan frame), in metres; quaternions are (w, x, y, z).
-Nothing here re-runs the planner: hand link poses come from the results (``link_poses``), or,
-for older files without them, from the compiled forward kinematics
-(``primgrasp._core.hand_link_poses``) applied to the stored palm pose and joint values.
+Nothing here re-runs the planner. The hand is the one the results record (``scene.hand``:
+every link's collision pieces, :meth:`primgrasp.hands.Hand.describe`), so any hand is drawn
+without its file; older files that name only a built-in hand get that hand's shapes from
+:func:`primgrasp.hands.load_hand`. Link poses come from the results (``link_poses``), or, for
+older files without them, from the hand's forward kinematics (``Hand.link_poses``) applied to
+the stored palm pose and joint values.
 
 The workcell (paper section 6): results of a workcell plan carry ``scene.workcell`` with the
 object's world pose (``object_pose``), the obstacles and table (``obstacles``: each ``name``,
@@ -203,32 +206,161 @@ def primitive_mesh(prim: Mapping[str, Any], sections: int = 48) -> trimesh.Trime
     return trimesh.Trimesh(v, m.faces, process=False)
 
 
-@functools.lru_cache(maxsize=1)
-def _hand_links() -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    from primgrasp import _core
+LinkMeshes = dict[str, tuple[np.ndarray, np.ndarray]]
 
-    out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-    for link, pieces in _core.hand_geometry()["links"].items():
-        hulls = [trimesh.convex.convex_hull(np.asarray(p, dtype=np.float64)) for p in pieces]
-        m = trimesh.util.concatenate(hulls)
-        out[link] = (np.asarray(m.vertices), np.asarray(m.faces, dtype=np.int64))
+
+def piece_mesh(piece: Mapping[str, Any], sections: int = 20) -> trimesh.Trimesh:
+    """One hand-spec collision piece (docs/hand-spec.md) as a mesh in its link's frame: a box
+    of ``half_extents``, a sphere of ``radius``, a capsule or cylinder of ``radius`` and
+    ``half_length`` along the piece's z, or the convex hull of ``vertices``; then placed by the
+    piece's ``pose``. Raises ValueError for another ``type``."""
+    t = piece.get("type")
+    if t == "box":
+        m = trimesh.creation.box(extents=[2.0 * float(x) for x in piece["half_extents"]])
+    elif t == "sphere":
+        m = trimesh.creation.icosphere(subdivisions=2, radius=float(piece["radius"]))
+    elif t == "capsule":
+        m = trimesh.creation.capsule(
+            height=2.0 * float(piece["half_length"]),
+            radius=float(piece["radius"]),
+            count=[sections, sections],
+        )
+        m.apply_translation(-0.5 * (m.bounds[0] + m.bounds[1]))  # centred, whatever the version
+    elif t == "cylinder":
+        m = trimesh.creation.cylinder(
+            radius=float(piece["radius"]),
+            height=2.0 * float(piece["half_length"]),
+            sections=sections,
+        )
+    elif t == "convex":
+        m = trimesh.convex.convex_hull(np.asarray(piece["vertices"], dtype=np.float64))
+    else:
+        raise ValueError(
+            f"hand piece type: expected box, sphere, capsule, cylinder or convex, got {t!r}"
+        )
+    pos, q = _pose(piece.get("pose"))
+    return trimesh.Trimesh(transform(m.vertices, pos, q), m.faces, process=False)
+
+
+def link_meshes(links: Sequence[Mapping[str, Any]]) -> LinkMeshes:
+    """Link name -> (vertices (n, 3) m, faces (m, 3)) in the link frame, from a recorded hand's
+    ``links`` (each ``name`` and ``pieces``, :meth:`primgrasp.hands.Hand.describe`): its pieces'
+    meshes joined. Links without pieces get none; unreadable pieces are skipped with a
+    warning."""
+    out: LinkMeshes = {}
+    for i, link in enumerate(links):
+        name = str(link.get("name", f"link{i}"))
+        meshes = []
+        for j, piece in enumerate(link.get("pieces") or []):
+            try:
+                meshes.append(piece_mesh(piece))
+            except (KeyError, TypeError, ValueError) as e:
+                warnings.warn(f"hand link {name} piece {j}: not drawn: {e}", stacklevel=2)
+        if meshes:
+            v, f = _merge((np.asarray(m.vertices), np.asarray(m.faces, np.int64)) for m in meshes)
+            out[name] = (v, f)
     return out
 
 
-def hand_link_meshes() -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Each Barrett link's shape in its own frame: (vertices (n, 3) m, faces (m, 3)), the convex
-    hull of each of the core's convex pieces, joined."""
-    return {k: (v.copy(), f.copy()) for k, (v, f) in _hand_links().items()}
+@dataclass(frozen=True, eq=False)
+class HandModel:
+    """The hand of a result as drawn: its name, each link's mesh in the link frame, and the
+    compiled hand for forward kinematics when a grasp lacks ``link_poses``.
+
+    Attributes:
+        name: the hand's name (``barrett_bh8``, the file's robot name, ...).
+        links: link name -> (vertices (n, 3) m, faces (m, 3)) in the link frame.
+        materials: link name -> material, as recorded.
+        record: the results' ``scene.hand`` (a mapping, or a built-in name in old files).
+    """
+
+    name: str
+    links: LinkMeshes
+    materials: dict[str, str]
+    record: Any = None
+
+    @functools.cached_property
+    def hand(self) -> Any:
+        """The compiled hand (:class:`primgrasp.hands.Hand`) for forward kinematics: the
+        built-in hand recorded (with its ``params``), else the recorded hand file with the
+        recorded ``profile`` (without one, an inferred profile, with a warning: its palm frame
+        may not be the plan's). Raises HandError when neither can be loaded."""
+        from primgrasp.hands import BUILTIN_HANDS, HandError, load_hand
+
+        rec = self.record
+        if isinstance(rec, str):
+            return load_hand(rec)
+        rec = rec if isinstance(rec, Mapping) else {}
+        name = str(rec.get("name", self.name))
+        source = str(rec.get("source", ""))
+        builtin = source.split(":", 1)[1] if source.startswith("builtin:") else name
+        if builtin in BUILTIN_HANDS:
+            return load_hand(builtin, **dict(rec.get("params") or {}))
+        if source and Path(source).is_file():
+            profile = rec.get("profile")
+            if isinstance(profile, Mapping):
+                return load_hand(source, profile)
+            warnings.warn(
+                f"results: scene.hand: no grasp profile recorded for {source}; the forward "
+                "kinematics of grasps without link_poses use an inferred one (palm frame may "
+                "differ from the plan's)",
+                stacklevel=2,
+            )
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # load_hand's own inferred-profile warning
+                return load_hand(source)
+        raise HandError(f"results: scene.hand: cannot load hand {name!r} (source {source!r})")
+
+    @property
+    def link_names(self) -> tuple[str, ...]:
+        """The names of the links that have a shape."""
+        return tuple(self.links)
 
 
-def grasp_link_poses(grasp: Grasp) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Link name -> (position (3,) m, wxyz (4,)) in the object frame: the stored poses, or the
-    core's forward kinematics of the stored palm pose and joints when a file lacks them."""
+def hand_model_of(record: Any) -> HandModel:
+    """The :class:`HandModel` of a results' ``scene.hand``: the recorded ``links`` pieces, or
+    for files that record only a built-in name (``barrett_bh8``, or ``{name: ...}``) the shapes
+    of :func:`primgrasp.hands.load_hand` of it; the Barrett when nothing is recorded."""
+    if record is None or record == {}:
+        record = "barrett_bh8"
+    rec = record if isinstance(record, Mapping) else {}
+    links = rec.get("links") if rec else None
+    if isinstance(links, Sequence) and links:
+        name = str(rec.get("name", "hand"))
+        mats = {str(k.get("name")): str(k.get("material", "")) for k in links}
+        return HandModel(name, link_meshes(links), mats, record)
+    from primgrasp.hands import load_hand
+
+    name = str(rec.get("name", "")) if rec else str(record)
+    hand = load_hand(name, **dict(rec.get("params") or {})) if rec else load_hand(name)
+    desc = hand.describe()
+    mats = {k["name"]: k["material"] for k in desc["links"]}
+    model = HandModel(hand.name, link_meshes(desc["links"]), mats, record)
+    model.__dict__["hand"] = hand  # the cached_property's value: already loaded
+    return model
+
+
+def hand_model(result: PlanResult) -> HandModel:
+    """The hand of a plan result (its ``scene.hand``), see :func:`hand_model_of`."""
+    return hand_model_of(result.scene.get("hand"))
+
+
+def hand_link_meshes(hand: HandModel | PlanResult) -> LinkMeshes:
+    """Each link's shape in its own frame: (vertices (n, 3) m, faces (m, 3)) (copies)."""
+    h = hand if isinstance(hand, HandModel) else hand_model(hand)
+    return {k: (v.copy(), f.copy()) for k, (v, f) in h.links.items()}
+
+
+def grasp_link_poses(
+    grasp: Grasp, hand: HandModel | None = None
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Link name -> (position (3,) m, wxyz (4,)) in the object frame: the stored poses, or,
+    when a file lacks them, the forward kinematics of ``hand`` (the Barrett if None) at the
+    stored palm pose and joints."""
     poses = grasp.link_poses
     if not poses:
-        from primgrasp import _core
-
-        raw = _core.hand_link_poses(list(grasp.position), list(grasp.wxyz), dict(grasp.joints))
+        h = hand.hand if hand is not None else hand_model_of("barrett_bh8").hand
+        raw = h.link_poses(grasp.position, grasp.wxyz, dict(grasp.joints))
         return {
             k: (np.asarray(v["position"], float), np.asarray(v["wxyz"], float))
             for k, v in raw.items()
@@ -236,16 +368,26 @@ def grasp_link_poses(grasp: Grasp) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     return {k: (np.asarray(p, float), np.asarray(q, float)) for k, (p, q) in poses.items()}
 
 
-def hand_parts(grasp: Grasp, color: RGB = HAND_COLOR, prefix: str = "hand") -> list[Part]:
-    """The closed hand of a grasp, one part per link, placed in the object frame."""
-    links = _hand_links()
+def link_parts(
+    hand: HandModel, poses: Mapping[str, Any], color: RGB = HAND_COLOR, prefix: str = "hand"
+) -> list[Part]:
+    """The hand's links placed at ``poses`` (link name -> (position, wxyz) or
+    ``{position, wxyz}``), one part per link that has a shape."""
     parts = []
-    for link, (pos, q) in grasp_link_poses(grasp).items():
-        if link not in links:
+    for link, pose in poses.items():
+        if link not in hand.links:
             continue
-        v, f = links[link]
+        pos, q = _pose(pose) if isinstance(pose, Mapping) else pose
+        v, f = hand.links[link]
         parts.append(Part(f"{prefix}/{link}", "hand", transform(v, pos, q), f, color))
     return parts
+
+
+def hand_parts(
+    grasp: Grasp, hand: HandModel, color: RGB = HAND_COLOR, prefix: str = "hand"
+) -> list[Part]:
+    """The closed hand of a grasp, one part per link that has a shape, in the object frame."""
+    return link_parts(hand, grasp_link_poses(grasp, hand), color, prefix)
 
 
 def _merge(meshes: Iterable[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
@@ -518,6 +660,7 @@ class SceneModel:
         cog: the object's centre of gravity (3,) m.
         scale: the object's radius (m): largest distance from ``cog`` to a mesh vertex.
         mesh: the object mesh.
+        hand: the hand the plan used (:func:`hand_model`).
     """
 
     object: Part
@@ -526,6 +669,7 @@ class SceneModel:
     cog: np.ndarray
     scale: float
     mesh: trimesh.Trimesh
+    hand: HandModel
 
 
 def scene_model(
@@ -563,13 +707,20 @@ def scene_model(
         object_color(result),
     )
     return SceneModel(
-        part, prims, obstacle_parts(result, results_path), cog, object_radius(m, cog), m
+        part,
+        prims,
+        obstacle_parts(result, results_path),
+        cog,
+        object_radius(m, cog),
+        m,
+        hand_model(result),
     )
 
 
-def grasp_parts(grasp: Grasp, scale: float) -> list[Part]:
-    """The closed hand and the contacts (balls and friction cones) of a grasp."""
-    return hand_parts(grasp) + contact_parts(grasp, scale)
+def grasp_parts(grasp: Grasp, scale: float, hand: HandModel) -> list[Part]:
+    """The closed hand (``hand``, e.g. ``scene_model(result).hand``) and the contacts (balls and
+    friction cones) of a grasp."""
+    return hand_parts(grasp, hand) + contact_parts(grasp, scale)
 
 
 def grasp_label(result: PlanResult, rank: int) -> str:
