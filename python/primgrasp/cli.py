@@ -21,6 +21,7 @@ from rich.table import Table
 
 from primgrasp.api import generate_candidates
 from primgrasp.api import plan as run_plan
+from primgrasp.cli_hand import hand as hand_command
 from primgrasp.cli_primitives import primitives as primitives_command
 from primgrasp.cli_view import gws, report, view, view_plan_result
 from primgrasp.examples import EXAMPLES
@@ -267,6 +268,7 @@ app.command()(view)
 app.command()(report)
 app.command()(gws)
 app.command(name="primitives")(primitives_command)
+app.command(name="hand")(hand_command)
 
 
 if __name__ == "__main__":
