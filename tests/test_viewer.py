@@ -1,4 +1,5 @@
-"""The interactive viewer: the scene geometry it draws, and the page itself in headless
+"""The interactive viewer: the scene geometry it draws (for every hand: the two built-ins, the
+Franka URDF and the Allegro MJCF when their files are present), and the page itself in headless
 Chromium (served on a free loopback port, no other network), drawn, then redrawn when the
 selected grasp changes; the test stops the server itself."""
 
@@ -6,6 +7,7 @@ from __future__ import annotations
 
 import time
 import urllib.request
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -17,12 +19,62 @@ from typer.testing import CliRunner
 import primgrasp as pg
 from primgrasp import _core
 from primgrasp.cli_view import view
+from primgrasp.hands import Hand, load_hand
 from primgrasp.results import PlanResult
-from primgrasp.scene import HAND_LINKS
 from primgrasp.viewer import GraspViewer, model
 from primgrasp.viewer.browser import HeadlessChromium, install_chromium
 
 REPO = Path(__file__).resolve().parents[1]
+HANDS = Path("/work/shared/data/hands")
+FRANKA = HANDS / "franka_hand" / "franka_hand.urdf"
+ALLEGRO = HANDS / "allegro" / "right_hand_collision.xml"
+# Simple grasp profiles for the third-party hands (docs/grasp-profile.md).
+FRANKA_PROFILE = """\
+schema_version: 1
+palm_link: fr3_hand
+palm_offset: {position: [0, 0, 0.0584], wxyz: [1, 0, 0, 0]}
+approach: [0, 0, 1]
+thumb: [0, -1, 0]
+close: {fr3_finger_joint1: -1.0}
+preshapes: {cylindrical: {fr3_finger_joint1: 0.04}, spherical: {fr3_finger_joint1: 0.04}}
+"""
+ALLEGRO_PROFILE = """\
+schema_version: 1
+palm_link: palm
+palm_offset: {position: [0.0111, 0, -0.0475], wxyz: [1, 0, 0, 0]}
+approach: [1, 0, 0]
+thumb: [0, -1, 0]
+close: {ffj1: 1, ffj2: 1, ffj3: 1, mfj1: 1, mfj2: 1, mfj3: 1, rfj1: 1, rfj2: 1, rfj3: 1,
+        thj0: 1, thj1: 1, thj2: 1, thj3: 1}
+preshapes: {cylindrical: {}, spherical: {}}
+"""
+HAND_IDS = ("barrett_bh8", "parallel_jaw", "franka", "allegro")
+
+
+def make_hand(which: str, tmp: Path) -> Hand:
+    """The hand ``which`` (HAND_IDS); the file hands with their profile written into ``tmp``,
+    skipped when the third-party file is absent."""
+    if which in ("barrett_bh8", "parallel_jaw"):
+        return load_hand(which)
+    path, text = (FRANKA, FRANKA_PROFILE) if which == "franka" else (ALLEGRO, ALLEGRO_PROFILE)
+    if not path.is_file():
+        pytest.skip(f"third-party hand data not present at {path}")
+    profile = tmp / f"{which}.profile.yaml"
+    profile.write_text(text)
+    return load_hand(path, profile)
+
+
+@pytest.fixture(scope="module", params=HAND_IDS)
+def hand_plan(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> tuple[Hand, PlanResult, Path]:
+    """A hand, a coarse plan of the built-in mug with it (1 thread) and its results file."""
+    tmp = tmp_path_factory.mktemp(request.param)
+    hand = make_hand(request.param, tmp)
+    res = pg.plan(pg.example_scene("mug"), density="coarse", threads=1, hand=hand)
+    assert res.grasps, f"no force-closure grasp of the mug with {request.param}"
+    res.save(tmp / "results.json")
+    return hand, res, tmp / "results.json"
 
 
 @pytest.fixture(scope="module")
@@ -40,15 +92,17 @@ def chromium() -> str:
 
 def test_results_carry_what_the_viewer_draws(mug: PlanResult) -> None:
     g = mug.grasps[0]
-    assert set(g.link_poses) == set(HAND_LINKS) and g.joints and g.contacts
+    barrett = load_hand("barrett_bh8")
+    assert set(g.link_poses) == set(barrett.link_names) and g.joints and g.contacts
     # stored link poses are the forward kinematics of the stored palm pose and joints
-    fk = _core.hand_link_poses(list(g.position), list(g.wxyz), dict(g.joints))
+    fk = barrett.link_poses(g.position, g.wxyz, g.joints)
     for link, (p, q) in g.link_poses.items():
         np.testing.assert_allclose(p, fk[link]["position"], atol=1e-9)
         np.testing.assert_allclose(np.abs(np.dot(q, fk[link]["wxyz"])), 1.0, atol=1e-9)
-    parts = model.hand_parts(g)
-    assert sorted(p.name for p in parts) == sorted(f"hand/{k}" for k in HAND_LINKS)
     scene = model.scene_model(mug)
+    assert scene.hand.name == "barrett_bh8"
+    parts = model.hand_parts(g, scene.hand)
+    assert sorted(p.name for p in parts) == sorted(f"hand/{k}" for k in barrett.link_names)
     assert len(scene.object.faces) > 1000 and len(scene.primitives) == 2
     assert scene.obstacles == []  # results have no scene.obstacles yet: absence is fine
     c = model.contact_parts(g, scene.scale)
@@ -77,6 +131,87 @@ def test_workcell_obstacles_table_and_arm_are_drawn_in_the_object_frame() -> Non
     np.testing.assert_allclose(palm, g.position, atol=1e-6)
     assert model.arm_parts(res, None) == []
     assert model.arm_parts(pg.plan(pg.example_scene("phone"), threads=0), None) == []
+
+
+def test_results_file_of_each_hand_draws_its_own_links(
+    hand_plan: tuple[Hand, PlanResult, Path],
+) -> None:
+    hand, _, path = hand_plan
+    res = pg.load_results(path)
+    assert res.scene["hand"]["name"] == hand.name
+    scene = model.scene_model(res, path)
+    assert scene.hand.name == hand.name
+    shaped = {n for n, pieces in hand.geometry.items() if pieces}
+    assert set(scene.hand.links) == shaped  # every link with collision pieces, nothing else
+    for g in res.grasps[:3]:
+        assert set(g.joints) == set(hand.joint_names)
+        parts = model.hand_parts(g, scene.hand)
+        assert sorted(p.name for p in parts) == sorted(f"hand/{k}" for k in shaped)
+        # each link is drawn where the results put it: its mesh is the link's pieces, moved
+        for p in parts:
+            pos, q = g.link_poses[p.name.split("/", 1)[1]]
+            local = (p.vertices - np.asarray(pos)) @ model.quat_matrix(q)
+            v, _ = scene.hand.links[p.name.split("/", 1)[1]]
+            np.testing.assert_allclose(local, v, atol=1e-9)
+    # the hand is within reach of the object: drawn around the grasp, not somewhere else
+    allv = np.vstack([p.vertices for p in model.hand_parts(res.grasps[0], scene.hand)])
+    assert np.linalg.norm(allv.mean(axis=0) - scene.cog) < 4 * scene.scale
+    # a grasp without link_poses is drawn from the hand's forward kinematics: a built-in's is
+    # known by its name; a file hand's is the caller's (the results record no profile)
+    g = res.grasps[0]
+    h = model.hand_model(res, None if hand.source.startswith("builtin:") else hand)
+    fk = model.grasp_link_poses(replace(g, link_poses={}), h)
+    for link, (p, _q) in g.link_poses.items():
+        np.testing.assert_allclose(fk[link][0], p, atol=1e-9)
+
+
+def test_piece_meshes_have_the_spec_sizes_and_pose() -> None:
+    pose = {"position": [0.1, 0.0, 0.0], "wxyz": [np.cos(np.pi / 4), np.sin(np.pi / 4), 0, 0]}
+    cases = [  # (piece, its extents along x, y, z before the pose)
+        ({"type": "box", "half_extents": [0.01, 0.02, 0.03]}, [0.02, 0.04, 0.06]),
+        ({"type": "sphere", "radius": 0.02}, [0.04] * 3),
+        ({"type": "capsule", "radius": 0.01, "half_length": 0.03}, [0.02, 0.02, 0.08]),
+        ({"type": "cylinder", "radius": 0.01, "half_length": 0.03}, [0.02, 0.02, 0.06]),
+        (
+            {"type": "convex", "vertices": [[0, 0, 0], [0.01, 0, 0], [0, 0.02, 0], [0, 0, 0.03]]},
+            [0.01, 0.02, 0.03],
+        ),
+    ]
+    for piece, ext in cases:
+        m = model.piece_mesh(piece)
+        np.testing.assert_allclose(m.extents, ext, rtol=0.02, err_msg=piece["type"])
+        assert m.is_watertight, piece["type"]
+        moved = model.piece_mesh({**piece, "pose": pose})  # +90 deg about x: y -> z
+        np.testing.assert_allclose(moved.extents, [ext[0], ext[2], ext[1]], rtol=0.02)
+        np.testing.assert_allclose(
+            moved.centroid - m.centroid @ model.quat_matrix(pose["wxyz"]).T,
+            pose["position"],
+            atol=1e-9,
+        )
+    with pytest.raises(ValueError, match="hand piece type"):
+        model.piece_mesh({"type": "torus"})
+
+
+def test_old_results_that_name_only_the_barrett_are_drawn_with_it(mug: PlanResult) -> None:
+    # an older file: scene.hand is the built-in's name and the grasps have no link_poses
+    old = replace(
+        mug,
+        scene={**mug.scene, "hand": "barrett_bh8"},
+        grasps=tuple(replace(g, link_poses={}) for g in mug.grasps),
+    )
+    scene = model.scene_model(old)
+    new = model.scene_model(mug)
+    assert set(scene.hand.links) == set(new.hand.links) == set(load_hand("barrett_bh8").link_names)
+    for a, b in zip(
+        model.hand_parts(old.grasps[0], scene.hand),
+        model.hand_parts(mug.grasps[0], new.hand),
+        strict=True,
+    ):
+        assert a.name == b.name
+        np.testing.assert_allclose(a.vertices, b.vertices, atol=1e-9)
+    # {name: ...} without links: the same
+    named = replace(mug, scene={**mug.scene, "hand": {"name": "barrett_bh8"}})
+    assert set(model.hand_model(named).links) == set(new.hand.links)
 
 
 def _serving(port: int) -> bool:
@@ -133,6 +268,44 @@ def test_viewer_draws_the_object_and_redraws_on_a_new_grasp(
     while _serving(port) and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not _serving(port), "the server still answers after stop()"
+
+
+def test_viewer_draws_each_hand(
+    hand_plan: tuple[Hand, PlanResult, Path], chromium: str, tmp_path: Path
+) -> None:
+    hand, res, _ = hand_plan
+    with (
+        GraspViewer(res, port=0, wrench_space=False) as viewer,
+        HeadlessChromium(chromium, width=1000, height=700, remote=False) as b,
+    ):
+        b.open(viewer.url)
+        view_w = 1000 - 340  # the control panel floats over the right-hand side
+
+        def drawn(img: np.ndarray) -> bool:
+            v = img[150:, :view_w].astype(int)
+            obj = (v[..., 2] > v[..., 0] + 40) & (v[..., 2] > 150)  # the bluish glass mug
+            return obj.mean() > 0.005 and v.std() > 8  # (a big hand hides much of it)
+
+        def grey(img: np.ndarray) -> np.ndarray:  # the slate grey links, lit and shaded
+            v = img[150:, :view_w].astype(int)
+            return (v.max(-1) - v.min(-1) < 32) & (v.mean(-1) < 215)
+
+        try:
+            with_hand = b.wait_for(lambda im: drawn(im) and grey(im).mean() > 0.003, 60)
+        finally:
+            if b.last_image is not None:
+                Image.fromarray(b.last_image).save(tmp_path / f"viewer_{hand.name}.png")
+        viewer.set_visible("hand", False)
+
+        def hidden(img: np.ndarray) -> bool:
+            a, f = img[150:, :view_w].astype(int), with_hand[150:, :view_w].astype(int)
+            return drawn(img) and (np.abs(a - f).sum(-1) > 30).mean() > 0.002
+
+        without = b.wait_for(hidden, timeout_s=30)
+        Image.fromarray(without).save(tmp_path / f"viewer_{hand.name}_nohand.png")
+        # what went away with the hand was grey: the hand's links were drawn
+        gone = (np.abs(without.astype(int) - with_hand.astype(int)).sum(-1) > 30)[150:, :view_w]
+        assert grey(with_hand)[gone].mean() > 0.5
 
 
 def test_select_rejects_a_rank_out_of_range(mug: PlanResult) -> None:

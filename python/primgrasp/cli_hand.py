@@ -18,7 +18,6 @@ naming the file and element.
 
 from __future__ import annotations
 
-import math
 import warnings
 from collections import Counter
 from collections.abc import Mapping
@@ -72,47 +71,6 @@ def load(name_or_file: str, profile: Path | None) -> tuple[Any, dict[str, Any] |
     return Hand(compile_spec(spec, where), str(path)), spec, profile is None
 
 
-def _rotation_angle(qa: Any, qb: Any) -> float:
-    """The angle (rad) of the rotation between unit quaternions ``qa`` and ``qb``."""
-    d = min(1.0, abs(float(np.dot(np.asarray(qa, float), np.asarray(qb, float)))))
-    return 2.0 * math.acos(d)
-
-
-def probe_joints(hand: Any) -> dict[str, dict[str, Any]]:
-    """A built-in hand's joints as the compiled model shows them through its forward
-    kinematics (the core exposes no joint table): ``type`` (revolute if a link turns when the
-    joint moves, else prismatic), ``lower`` and ``upper`` (the values the model clamps to,
-    measured from the moved links as offsets from joint value 0, so exact for limits that
-    bracket 0 and revolute limits within +-pi)."""
-    base_joints = hand.preshape_joints(hand.preshape_names[0]) if hand.preshape_names else {}
-    zero = {k: 0.0 for k in hand.joint_names}
-    origin = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0])
-    at_zero = hand.link_poses(*origin, {**base_joints, **zero})
-    out: dict[str, dict[str, Any]] = {}
-    for j in hand.joint_names:
-        info: dict[str, Any] = {"type": "?", "lower": None, "upper": None}
-        for sign, key in ((1.0, "upper"), (-1.0, "lower")):
-            moved = hand.link_poses(*origin, {**base_joints, **zero, j: sign * 1e3})
-            best = (0.0, 0.0)  # (turn, shift) of the link that moved most
-            for link, p in moved.items():
-                z = at_zero[link]
-                turn = _rotation_angle(p["wxyz"], z["wxyz"])
-                shift = float(np.linalg.norm(np.subtract(p["position"], z["position"])))
-                if (turn, shift) > best:
-                    best = (turn, shift)
-            turn, shift = best
-            if turn > 1e-9:
-                info["type"] = "revolute"
-                info[key] = sign * turn
-            elif shift > 1e-12:
-                info["type"] = "prismatic" if info["type"] == "?" else info["type"]
-                info[key] = sign * shift
-            else:
-                info[key] = 0.0
-        out[j] = info
-    return out
-
-
 def _joint_rows(hand: Any, spec: Mapping[str, Any] | None) -> list[dict[str, Any]]:
     if spec is not None:
         return [
@@ -130,19 +88,17 @@ def _joint_rows(hand: Any, spec: Mapping[str, Any] | None) -> list[dict[str, Any
             for j in spec.get("joints", [])
             if j.get("type") != "fixed"
         ]
+    from primgrasp.viewer.model import probe_joints
+
     probed = probe_joints(hand)
     return [{"name": j, **probed[j], "dof": "-"} for j in hand.joint_names]
 
 
 def _value(v: float | None, kind: str) -> str:
     """A joint value with its unit: degrees for revolute joints, millimetres for prismatic."""
-    if v is None:
-        return "-"
-    if kind == "revolute":
-        return f"{math.degrees(v):.1f}°"
-    if kind == "prismatic":
-        return f"{v * 1e3:.1f} mm"
-    return f"{v:.4g}"
+    from primgrasp.viewer.model import joint_value_text
+
+    return "-" if v is None else joint_value_text(v, kind)
 
 
 def _pieces(pieces: list[Mapping[str, Any]]) -> str:

@@ -84,7 +84,7 @@ def _summary_html(result: PlanResult, name: str) -> str:
     return f"{t1}<p>Candidates per outcome (why they were rejected):</p>{t2}"
 
 
-def _grasps_html(result: PlanResult, top: int) -> str:
+def _grasps_html(result: PlanResult, top: int, hand: model.HandModel) -> str:
     rows = []
     for i, g in enumerate(result.grasps[:top]):
         c = result.candidates[g.candidate] if g.candidate < len(result.candidates) else None
@@ -97,7 +97,7 @@ def _grasps_html(result: PlanResult, top: int) -> str:
                 ", ".join(f"{x:+.3f}" for x in g.position),
                 len(g.contacts),
                 g.backoff_steps,
-                ", ".join(f"{k} {np.degrees(v):.1f}" for k, v in g.joints.items()),
+                model.joints_text(g.joints, hand),
             ]
         )
     return page.table(
@@ -109,7 +109,7 @@ def _grasps_html(result: PlanResult, top: int) -> str:
             "palm position [m]",
             "contacts",
             "back-off",
-            "joints [deg]",
+            "joints",
         ],
         rows,
         {0, 1, 2, 5, 6},
@@ -214,7 +214,7 @@ def build_report(
             f"Top {n_img} grasps (paper Figure 5)",
             f'<div class="figs">{grasp_figs}</div>' if grasp_figs else "<p>None found.</p>",
         ),
-        ("Ranked grasps", _grasps_html(result, max(top, 10))),
+        ("Ranked grasps", _grasps_html(result, max(top, 10), scene.hand)),
         ("Candidate starting positions (paper Figure 4)", plot_figs["candidates"]),
         ("Plots", f'<div class="figs">{plot_figs["outcomes"]}{plot_figs["quality"]}</div>'),
         ("Grasp wrench space", gws_html + plot_figs.get("gws", "")),

@@ -313,7 +313,7 @@ class GraspViewer:
             if g.candidate < len(self.result.candidates)
             else None
         )
-        joints = ", ".join(f"{k} {np.degrees(v):.0f}°" for k, v in g.joints.items())
+        joints = model.joints_text(g.joints, self.scene.hand, digits=0)
         links = sorted({x.link for x in g.contacts})
         return "\n".join(
             [

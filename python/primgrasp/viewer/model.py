@@ -316,11 +316,84 @@ class HandModel:
         """The names of the links that have a shape."""
         return tuple(self.links)
 
+    @functools.cached_property
+    def joint_kinds(self) -> dict[str, str]:
+        """Joint name -> ``revolute`` or ``prismatic`` (:func:`probe_joints` of
+        :attr:`hand`); empty when the hand cannot be loaded (then values are shown bare)."""
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # the kinds do not depend on the profile
+                h = self.hand
+            return {k: str(v["type"]) for k, v in probe_joints(h).items()}
+        except Exception:  # a hand file moved or unreadable: no units, still drawn
+            return {}
 
-def hand_model_of(record: Any) -> HandModel:
+
+def _rotation_angle(qa: Any, qb: Any) -> float:
+    """The angle (rad) of the rotation between unit quaternions ``qa`` and ``qb``."""
+    d = min(1.0, abs(float(np.dot(np.asarray(qa, float), np.asarray(qb, float)))))
+    return 2.0 * math.acos(d)
+
+
+def probe_joints(hand: Any) -> dict[str, dict[str, Any]]:
+    """A built-in hand's joints as the compiled model shows them through its forward
+    kinematics (the core exposes no joint table): ``type`` (revolute if a link turns when the
+    joint moves, else prismatic), ``lower`` and ``upper`` (the values the model clamps to,
+    measured from the moved links as offsets from joint value 0, so exact for limits that
+    bracket 0 and revolute limits within +-pi)."""
+    base_joints = hand.preshape_joints(hand.preshape_names[0]) if hand.preshape_names else {}
+    zero = {k: 0.0 for k in hand.joint_names}
+    origin = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0])
+    at_zero = hand.link_poses(*origin, {**base_joints, **zero})
+    out: dict[str, dict[str, Any]] = {}
+    for j in hand.joint_names:
+        info: dict[str, Any] = {"type": "?", "lower": None, "upper": None}
+        for sign, key in ((1.0, "upper"), (-1.0, "lower")):
+            moved = hand.link_poses(*origin, {**base_joints, **zero, j: sign * 1e3})
+            best = (0.0, 0.0)  # (turn, shift) of the link that moved most
+            for link, p in moved.items():
+                z = at_zero[link]
+                turn = _rotation_angle(p["wxyz"], z["wxyz"])
+                shift = float(np.linalg.norm(np.subtract(p["position"], z["position"])))
+                if (turn, shift) > best:
+                    best = (turn, shift)
+            turn, shift = best
+            if turn > 1e-9:
+                info["type"] = "revolute"
+                info[key] = sign * turn
+            elif shift > 1e-12:
+                info["type"] = "prismatic" if info["type"] == "?" else info["type"]
+                info[key] = sign * shift
+            else:
+                info[key] = 0.0
+        out[j] = info
+    return out
+
+
+def joint_value_text(value: float, kind: str, digits: int = 1) -> str:
+    """A joint value with its unit: degrees for a revolute joint, millimetres for a prismatic
+    one, the plain number (rad or m) when the kind is unknown."""
+    if kind == "revolute":
+        return f"{math.degrees(value):.{digits}f}°"
+    if kind == "prismatic":
+        return f"{value * 1e3:.{digits}f} mm"
+    return f"{value:.4g}"
+
+
+def joints_text(joints: Mapping[str, float], hand: HandModel, digits: int = 1) -> str:
+    """A grasp's joint values, ``name value`` with units (:func:`joint_value_text`)."""
+    kinds = hand.joint_kinds
+    return ", ".join(
+        f"{k} {joint_value_text(v, kinds.get(k, ''), digits)}" for k, v in joints.items()
+    )
+
+
+def hand_model_of(record: Any, hand: Any = None) -> HandModel:
     """The :class:`HandModel` of a results' ``scene.hand``: the recorded ``links`` pieces, or
     for files that record only a built-in name (``barrett_bh8``, or ``{name: ...}``) the shapes
-    of :func:`primgrasp.hands.load_hand` of it; the Barrett when nothing is recorded."""
+    of :func:`primgrasp.hands.load_hand` of it; the Barrett when nothing is recorded.
+    ``hand`` (a :class:`primgrasp.hands.Hand`), when the caller has the plan's hand (a hand
+    file with its profile), serves the forward kinematics instead of loading one."""
     if record is None or record == {}:
         record = "barrett_bh8"
     rec = record if isinstance(record, Mapping) else {}
@@ -328,21 +401,24 @@ def hand_model_of(record: Any) -> HandModel:
     if isinstance(links, Sequence) and links:
         name = str(rec.get("name", "hand"))
         mats = {str(k.get("name")): str(k.get("material", "")) for k in links}
-        return HandModel(name, link_meshes(links), mats, record)
-    from primgrasp.hands import load_hand
+        model = HandModel(name, link_meshes(links), mats, record)
+    else:
+        from primgrasp.hands import load_hand
 
-    name = str(rec.get("name", "")) if rec else str(record)
-    hand = load_hand(name, **dict(rec.get("params") or {})) if rec else load_hand(name)
-    desc = hand.describe()
-    mats = {k["name"]: k["material"] for k in desc["links"]}
-    model = HandModel(hand.name, link_meshes(desc["links"]), mats, record)
-    model.__dict__["hand"] = hand  # the cached_property's value: already loaded
+        name = str(rec.get("name", "")) if rec else str(record)
+        if hand is None:
+            hand = load_hand(name, **dict(rec.get("params") or {})) if rec else load_hand(name)
+        desc = hand.describe()
+        mats = {k["name"]: k["material"] for k in desc["links"]}
+        model = HandModel(hand.name, link_meshes(desc["links"]), mats, record)
+    if hand is not None:
+        model.__dict__["hand"] = hand  # the cached_property's value: given, or just loaded
     return model
 
 
-def hand_model(result: PlanResult) -> HandModel:
+def hand_model(result: PlanResult, hand: Any = None) -> HandModel:
     """The hand of a plan result (its ``scene.hand``), see :func:`hand_model_of`."""
-    return hand_model_of(result.scene.get("hand"))
+    return hand_model_of(result.scene.get("hand"), hand)
 
 
 def hand_link_meshes(hand: HandModel | PlanResult) -> LinkMeshes:
@@ -676,8 +752,10 @@ def scene_model(
     result: PlanResult,
     results_path: str | Path | None = None,
     mesh: trimesh.Trimesh | None = None,
+    hand: Any = None,
 ) -> SceneModel:
-    """Build the static scene of a result (loads the object mesh unless ``mesh`` is given)."""
+    """Build the static scene of a result (loads the object mesh unless ``mesh`` is given;
+    ``hand``: the plan's :class:`primgrasp.hands.Hand`, if at hand, see :func:`hand_model`)."""
     m = mesh if mesh is not None else object_mesh(result, results_path)
     obj = result.scene.get("object", {})
     cog = np.asarray(obj.get("cog", m.centroid), dtype=np.float64)
@@ -713,7 +791,7 @@ def scene_model(
         cog,
         object_radius(m, cog),
         m,
-        hand_model(result),
+        hand_model(result, hand),
     )
 
 
