@@ -1,5 +1,7 @@
 """The report: PNGs of the expected size that are not blank, a page that embeds everything, and
-that page rendering in headless Chromium from a file URL with the network off."""
+that page rendering in headless Chromium from a file URL with the network off; for each hand
+(the two built-ins, the Franka URDF and the Allegro MJCF when their files are present) the
+report draws that hand's links."""
 
 from __future__ import annotations
 
@@ -17,12 +19,66 @@ from typer.testing import CliRunner
 
 import primgrasp as pg
 from primgrasp.cli_view import report
+from primgrasp.hands import Hand, load_hand
 from primgrasp.report import GWS_SIZE, ReportFiles, build_report
-from primgrasp.report.figures import PLOT_SIZE, grasp_image
+from primgrasp.report.figures import PLOT_SIZE, grasp_image, grasp_view
+from primgrasp.results import PlanResult
 from primgrasp.viewer import model
 from primgrasp.viewer.browser import HeadlessChromium, install_chromium
 
 REPO = Path(__file__).resolve().parents[1]
+HANDS = Path("/work/shared/data/hands")
+FRANKA = HANDS / "franka_hand" / "franka_hand.urdf"
+ALLEGRO = HANDS / "allegro" / "right_hand_collision.xml"
+# Simple grasp profiles for the third-party hands (docs/grasp-profile.md).
+FRANKA_PROFILE = """\
+schema_version: 1
+palm_link: fr3_hand
+palm_offset: {position: [0, 0, 0.0584], wxyz: [1, 0, 0, 0]}
+approach: [0, 0, 1]
+thumb: [0, -1, 0]
+close: {fr3_finger_joint1: -1.0}
+preshapes: {cylindrical: {fr3_finger_joint1: 0.04}, spherical: {fr3_finger_joint1: 0.04}}
+"""
+ALLEGRO_PROFILE = """\
+schema_version: 1
+palm_link: palm
+palm_offset: {position: [0.0111, 0, -0.0475], wxyz: [1, 0, 0, 0]}
+approach: [1, 0, 0]
+thumb: [0, -1, 0]
+close: {ffj1: 1, ffj2: 1, ffj3: 1, mfj1: 1, mfj2: 1, mfj3: 1, rfj1: 1, rfj2: 1, rfj3: 1,
+        thj0: 1, thj1: 1, thj2: 1, thj3: 1}
+preshapes: {cylindrical: {}, spherical: {}}
+"""
+
+
+@pytest.fixture(scope="module", params=["barrett_bh8", "parallel_jaw", "franka", "allegro"])
+def hand_report(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> tuple[Hand, PlanResult, ReportFiles]:
+    """A hand, a coarse plan of the built-in mug with it (1 thread, saved and loaded back) and
+    the report of that results file (2 grasp images, 2 grasps in the 3D view)."""
+    tmp = tmp_path_factory.mktemp(request.param)
+    if request.param in ("barrett_bh8", "parallel_jaw"):
+        hand = load_hand(request.param)
+    else:
+        path, text = (
+            (FRANKA, FRANKA_PROFILE)
+            if request.param == "franka"
+            else (
+                ALLEGRO,
+                ALLEGRO_PROFILE,
+            )
+        )
+        if not path.is_file():
+            pytest.skip(f"third-party hand data not present at {path}")
+        (tmp / "profile.yaml").write_text(text)
+        hand = load_hand(path, tmp / "profile.yaml")
+    pg.plan(pg.example_scene("mug"), density="coarse", threads=1, hand=hand).save(tmp / "r.json")
+    res = pg.load_results(tmp / "r.json")
+    assert res.grasps, f"no force-closure grasp of the mug with {request.param}"
+    files = build_report(res, tmp / "report", top=2, results_path=tmp / "r.json", viewer_grasps=2)
+    return hand, res, files
 
 
 @pytest.fixture(scope="module")
@@ -131,6 +187,65 @@ def test_page_renders_from_a_file_url_with_the_network_off(
         # nothing but the file itself and inline data was fetched
         schemes = {u.split(":", 1)[0] for u in b.requests}
         assert schemes <= {"file", "data", "blob"}, sorted(schemes)
+        assert not [c for c in b.console if c.startswith("exception")], b.console
+
+
+def test_report_of_each_hand_draws_its_links(
+    hand_report: tuple[Hand, PlanResult, ReportFiles],
+) -> None:
+    hand, res, files = hand_report
+    shaped = sorted(n for n, pieces in hand.geometry.items() if pieces)
+    html = files.index.read_text()
+    # the 3D view's grasps carry one part per link of this hand, and no other hand's links
+    names = re.findall(r'"name":"hand/([^"]+)"', html)
+    assert sorted(set(names)) == shaped and len(names) == 2 * len(shaped)
+    assert html.count("data:image/png;base64,") == 2 + 4
+    for p in [*files.grasp_images, *files.plots.values()]:
+        _not_blank(np.asarray(Image.open(p).convert("RGB")))
+    # the grasp image shows the hand: without its links the picture changes, in grey pixels
+    scene = model.scene_model(res)
+    img = np.asarray(Image.open(files.grasp_images[0]).convert("RGB")).astype(int)
+    handless = replace(scene, hand=model.HandModel(scene.hand.name, {}, {}))
+    bare = np.asarray(Image.open(io.BytesIO(grasp_image(res, handless, 0))).convert("RGB"))
+    diff = np.abs(img - bare.astype(int)).sum(-1) > 30
+    assert diff.mean() > 0.01
+    slate = (img.max(-1) - img.min(-1) < 40) & (img.mean(-1) < 215)  # the grey links, shaded
+    assert slate[diff].mean() > 0.4
+    # the view: the approach points down the image (palm on top) for every hand
+    view, up = grasp_view(res, 0)
+    c = res.candidates[res.grasps[0].candidate]
+    np.testing.assert_allclose(up, -np.asarray(c.approach), atol=1e-12)
+    assert abs(np.dot(view, np.cross(c.approach, c.thumb))) > 0.5
+
+
+def test_report_page_of_each_hand_renders_offline(
+    hand_report: tuple[Hand, PlanResult, ReportFiles], chromium: str, tmp_path: Path
+) -> None:
+    hand, _, files = hand_report
+    with HeadlessChromium(chromium, width=1000, height=800, offline=True) as b:
+        b.open(files.index.as_uri())
+        deadline = time.monotonic() + 30
+        state = None
+        while time.monotonic() < deadline and not state:
+            state = b.evaluate("document.body.getAttribute('data-rendered')")
+            time.sleep(0.1)
+        assert state == "1", f"3D view not drawn: {state!r}; console: {b.console}"
+        x0, y0, x1, y1 = b.evaluate(
+            "(() => { const r = document.getElementById('view3d').getBoundingClientRect();"
+            " return [r.left, r.top, r.right, r.bottom].map(Math.round); })()"
+        )
+
+        def drawn(img: np.ndarray) -> bool:
+            v = img[y0 + 2 : y1 - 2, x0 + 2 : x1 - 2].astype(int)
+            obj = (v[..., 2] > v[..., 0] + 40) & (v[..., 2] > 150)  # the bluish glass mug
+            slate = (v.max(-1) - v.min(-1) < 40) & (v.mean(-1) < 215) & (v.mean(-1) > 40)
+            return obj.mean() > 0.003 and slate.mean() > 0.005 and v.std() > 8
+
+        try:
+            b.wait_for(drawn, timeout_s=30)
+        finally:
+            if b.last_image is not None:
+                Image.fromarray(b.last_image).save(tmp_path / f"report_{hand.name}.png")
         assert not [c for c in b.console if c.startswith("exception")], b.console
 
 
