@@ -31,7 +31,6 @@ from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
 
-console = Console()
 err = Console(stderr=True)
 
 #: Size (width, height) in pixels of a preshape picture.
@@ -111,7 +110,7 @@ def tables(hand: Any, spec: Mapping[str, Any] | None) -> list[Table]:
     desc = hand.describe()
     links = Table(title=f"Links of {hand.name} ({len(desc['links'])})")
     for col in ("link", "material", "pieces", "shapes"):
-        links.add_column(col, justify="right" if col == "pieces" else "left")
+        links.add_column(col, justify="right" if col == "pieces" else "left", overflow="fold")
     for link in desc["links"]:
         links.add_row(
             escape(link["name"]),
@@ -132,7 +131,9 @@ def tables(hand: Any, spec: Mapping[str, Any] | None) -> list[Table]:
     if spec is not None:
         cols += ["DOF", "scale", "offset", "parent -> child"]
     for col in cols:
-        joints.add_column(col, justify="right" if col in ("lower", "upper") else "left")
+        joints.add_column(
+            col, justify="right" if col in ("lower", "upper") else "left", overflow="fold"
+        )
     for r in rows:
         kind = str(r["type"])
         cells = [escape(r["name"]), kind, _value(r["lower"], kind), _value(r["upper"], kind)]
@@ -147,7 +148,7 @@ def tables(hand: Any, spec: Mapping[str, Any] | None) -> list[Table]:
 
     dofs = Table(title=f"DOFs ({len(hand.dof_names)})")
     for col in ("DOF", "closing speed", "joints")[: 3 if spec is not None else 2]:
-        dofs.add_column(col, justify="right" if col == "closing speed" else "left")
+        dofs.add_column(col, justify="right" if col == "closing speed" else "left", overflow="fold")
     driven: dict[str, list[str]] = {}
     for r in rows:
         driven.setdefault(str(r["dof"]), []).append(r["name"])
@@ -158,8 +159,8 @@ def tables(hand: Any, spec: Mapping[str, Any] | None) -> list[Table]:
         dofs.add_row(*cells)
 
     pre = Table(title=f"Preshapes ({len(hand.preshape_names)})")
-    pre.add_column("preshape")
-    pre.add_column("joint values (open)")
+    pre.add_column("preshape", overflow="fold")
+    pre.add_column("joint values (open)", overflow="fold")
     for p in hand.preshape_names:
         vals = hand.preshape_joints(p)
         pre.add_row(
@@ -214,6 +215,7 @@ def hand(
     """Show a hand as primgrasp sees it: links, joints, DOFs, preshapes and grasp profile."""
     from primgrasp.hands import HandError, profile_yaml
 
+    console = Console()  # at call time: it takes the terminal's (or $COLUMNS') width now
     try:
         h, spec, inferred = load(name_or_file, profile)
     except HandError as e:
