@@ -336,11 +336,11 @@ def _rotation_angle(qa: Any, qb: Any) -> float:
 
 
 def probe_joints(hand: Any) -> dict[str, dict[str, Any]]:
-    """A built-in hand's joints as the compiled model shows them through its forward
-    kinematics (the core exposes no joint table): ``type`` (revolute if a link turns when the
-    joint moves, else prismatic), ``lower`` and ``upper`` (the values the model clamps to,
-    measured from the moved links as offsets from joint value 0, so exact for limits that
-    bracket 0 and revolute limits within +-pi)."""
+    """A hand's moving joints as its compiled model shows them through its forward kinematics
+    (the core exposes no joint table; a hand file's spec has one): ``type`` (revolute if a
+    link turns when the joint moves, else prismatic), ``lower`` and ``upper`` (the values the
+    model clamps to, measured from the moved links as offsets from joint value 0, so exact for
+    limits that bracket 0 and revolute limits within +-pi)."""
     base_joints = hand.preshape_joints(hand.preshape_names[0]) if hand.preshape_names else {}
     zero = {k: 0.0 for k in hand.joint_names}
     origin = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0])
