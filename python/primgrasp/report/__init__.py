@@ -84,7 +84,7 @@ def _summary_html(result: PlanResult, name: str) -> str:
     return f"{t1}<p>Candidates per outcome (why they were rejected):</p>{t2}"
 
 
-def _grasps_html(result: PlanResult, top: int) -> str:
+def _grasps_html(result: PlanResult, top: int, hand: model.HandModel) -> str:
     rows = []
     for i, g in enumerate(result.grasps[:top]):
         c = result.candidates[g.candidate] if g.candidate < len(result.candidates) else None
@@ -97,7 +97,7 @@ def _grasps_html(result: PlanResult, top: int) -> str:
                 ", ".join(f"{x:+.3f}" for x in g.position),
                 len(g.contacts),
                 g.backoff_steps,
-                ", ".join(f"{k} {np.degrees(v):.1f}" for k, v in g.joints.items()),
+                model.joints_text(g.joints, hand),
             ]
         )
     return page.table(
@@ -109,7 +109,7 @@ def _grasps_html(result: PlanResult, top: int) -> str:
             "palm position [m]",
             "contacts",
             "back-off",
-            "joints [deg]",
+            "joints",
         ],
         rows,
         {0, 1, 2, 5, 6},
@@ -120,7 +120,7 @@ def _trimesh_fallback(scene: model.SceneModel, result: PlanResult) -> str:
     s = trimesh.Scene()
     parts = [scene.object, *scene.obstacles]
     if result.grasps:
-        parts += model.grasp_parts(result.grasps[0], scene.scale)
+        parts += model.grasp_parts(result.grasps[0], scene.scale, scene.hand)
     for p in parts:
         m = trimesh.Trimesh(p.vertices, p.faces, process=False)
         m.visual.face_colors = [*p.color, int(255 * p.opacity)]
@@ -214,7 +214,7 @@ def build_report(
             f"Top {n_img} grasps (paper Figure 5)",
             f'<div class="figs">{grasp_figs}</div>' if grasp_figs else "<p>None found.</p>",
         ),
-        ("Ranked grasps", _grasps_html(result, max(top, 10))),
+        ("Ranked grasps", _grasps_html(result, max(top, 10), scene.hand)),
         ("Candidate starting positions (paper Figure 4)", plot_figs["candidates"]),
         ("Plots", f'<div class="figs">{plot_figs["outcomes"]}{plot_figs["quality"]}</div>'),
         ("Grasp wrench space", gws_html + plot_figs.get("gws", "")),
@@ -225,7 +225,10 @@ def build_report(
     grasp_data = [
         {
             "label": model.grasp_label(result, i),
-            "parts": [page.part_json(p) for p in model.grasp_parts(result.grasps[i], scene.scale)],
+            "parts": [
+                page.part_json(p)
+                for p in model.grasp_parts(result.grasps[i], scene.scale, scene.hand)
+            ],
             "arm": [page.part_json(p) for p in model.arm_parts(result, result.grasps[i])],
         }
         for i in range(n_view)
@@ -238,7 +241,11 @@ def build_report(
     }
     allv = np.vstack(
         [scene.object.vertices]
-        + [p.vertices for i in range(n_view) for p in model.hand_parts(result.grasps[i])]
+        + [
+            p.vertices
+            for i in range(n_view)
+            for p in model.hand_parts(result.grasps[i], scene.hand)
+        ]
     )
     lo, hi = allv.min(axis=0), allv.max(axis=0)
     center = (lo + hi) / 2
