@@ -275,6 +275,18 @@ impl TrialContext<'_> {
         let pairs = cm.pairs(hand.preshape_used(preshape).unwrap_or(preshape));
         let mut self_touch: Vec<Option<usize>> = vec![None; hand.links.len()];
         let mut lower_bounds = vec![f64::NAN; pairs.len()];
+        // Pairs that only turn about one axis direction with extents apart along it never meet;
+        // joints only stop while closing, so what holds at the start holds to the end.
+        let separated: Vec<bool> = {
+            let poses = hand.link_poses_opt(&st);
+            let mut group_of: Vec<Option<usize>> = vec![None; hand.links.len()];
+            for (gi, g) in groups.iter().enumerate() {
+                for &l in &g.links {
+                    group_of[l] = Some(gi);
+                }
+            }
+            pairs.iter().map(|&(a, b)| self.slab_separated(&groups, &group_of, a, b, &poses)).collect()
+        };
         let n_links = hand.links.len();
         while !groups.is_empty() {
             let poses = hand.link_poses_opt(&st);
@@ -412,7 +424,7 @@ impl TrialContext<'_> {
             self_touch.iter_mut().for_each(|t| *t = None);
             if steps.iter().any(Option::is_some) {
                 let poses = if restored { hand.link_poses_opt(&st) } else { poses };
-                self.limit_self_motion(&groups, &mut steps, &motions, &poses, &st, pairs, &mut lower_bounds, &mut self_touch);
+                self.limit_self_motion(&groups, &mut steps, &motions, &poses, &st, pairs, &separated, &mut lower_bounds, &mut self_touch);
                 for (g, ds) in groups.iter().zip(&steps) {
                     let Some(ds) = *ds else { continue };
                     for (k, &j) in g.joints.iter().enumerate() {
@@ -496,6 +508,7 @@ impl TrialContext<'_> {
         poses: &[Option<Pose>],
         st: &HandState,
         pairs: &[(usize, usize)],
+        separated: &[bool],
         lower_bounds: &mut [f64],
         self_touch: &mut [Option<usize>],
     ) {
@@ -518,7 +531,7 @@ impl TrialContext<'_> {
         // The fraction of the round's steps each group may take, and the pairs that meet.
         let mut edges: Vec<(usize, Option<usize>, f64, usize, usize, usize)> = Vec::new();
         for (k, &(a, b)) in pairs.iter().enumerate() {
-            if group_of[a].is_none() && group_of[b].is_none() {
+            if separated[k] || (group_of[a].is_none() && group_of[b].is_none()) {
                 continue;
             }
             let reach = delta[a] + delta[b];
@@ -533,9 +546,6 @@ impl TrialContext<'_> {
             let (cb, rb) = cm.spheres[b];
             let centres = (pose(a, poses) * ca - pose(b, poses) * cb).norm();
             if centres - ra - rb > reach + target {
-                continue;
-            }
-            if self.slab_separated(groups, &group_of, a, b, poses) {
                 continue;
             }
 

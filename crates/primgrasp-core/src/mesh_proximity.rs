@@ -97,11 +97,25 @@ impl PieceBox {
         })
     }
 
-    /// True when the triangle's normal lies along one of the box's axes (within 1e-9): a face
-    /// of the box parallel to the triangle.
-    pub fn parallel_to_face(&self, t: &Triangle) -> bool {
-        let Some(n) = (t.b - t.a).cross(&(t.c - t.a)).try_normalize(0.0) else { return false };
-        self.axes.iter().any(|a| n.dot(a).abs() > 1.0 - 1e-9)
+    /// The box axis the triangle's normal lies along (within 1e-9), if any: a face of the box
+    /// parallel to the triangle.
+    pub fn parallel_axis(&self, t: &Triangle) -> Option<usize> {
+        let n = (t.b - t.a).cross(&(t.c - t.a)).try_normalize(0.0)?;
+        self.axes.iter().position(|a| n.dot(a).abs() > 1.0 - 1e-9)
+    }
+
+    /// The exact distance from this box (when it is the piece itself, a cuboid) to a triangle
+    /// parallel to its faces across axis `k`: with `h` the gap along that axis and `d` the
+    /// distance, in the plane of the other two axes, between the box's rectangle and the
+    /// triangle's projection, `sqrt(h^2 + d^2)` (the box's cross-section is the same rectangle
+    /// at every height, so the two parts are independent).
+    pub fn parallel_triangle_distance(&self, k: usize, t: &Triangle) -> f64 {
+        let v = [t.a - self.centre, t.b - self.centre, t.c - self.centre];
+        let h = gap(&self.axes[k], &v, self.half[k]).max(0.0);
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let p = v.map(|w| nalgebra::Vector2::new(self.axes[i].dot(&w), self.axes[j].dot(&w)));
+        let d = rectangle_triangle_distance(self.half[i], self.half[j], &p);
+        (h * h + d * d).sqrt()
     }
 
     /// The separating-axis lower bound `lb(T) >= 0` of the distance from the piece to the
@@ -228,17 +242,23 @@ fn closest_points_certified(
         // Triangle first, piece second, in the mesh frame: parry's per-part query.
         let tri = mesh.triangle(i);
         // GJK can overstate a distance (step 4): its answers are certified, and a triangle
-        // parallel to a face of the piece's box, where it fails, keeps its separating-axis bound
-        // whatever GJK says (that bound is exact for overlapping parallel faces).
-        if bx.parallel_to_face(&tri) {
-            certified = certified.min(lb);
+        // parallel to a face of a box piece, where it fails, gets its exact distance whatever
+        // GJK says.
+        let exact = match (bx.parallel_axis(&tri), piece.as_cuboid().is_some()) {
+            (Some(k), true) => Some(bx.parallel_triangle_distance(k, &tri)),
+            _ => None,
+        };
+        if let Some(e) = exact {
+            certified = certified.min(e);
         }
         match DefaultQueryDispatcher.closest_points(&rel, &tri, piece, cut) {
             Ok(ClosestPoints::Intersecting) => return (ClosestPoints::Intersecting, 0.0),
             Ok(ClosestPoints::WithinMargin(on_tri, on_piece)) => {
                 let d = (on_tri - rel * on_piece).norm();
-                let c = certified_distance(&Pose::identity(), &tri, &rel, piece, &on_tri, &(rel * on_piece), lb);
-                certified = certified.min(c);
+                if exact.is_none() {
+                    let c = certified_distance(&Pose::identity(), &tri, &rel, piece, &on_tri, &(rel * on_piece), lb);
+                    certified = certified.min(c);
+                }
                 if d <= cut && best.is_none_or(|b| d < b.0) {
                     best = Some((d, on_piece, on_tri));
                 }
@@ -260,4 +280,42 @@ fn gap(a: &Vec3, v: &[Vec3; 3], r: f64) -> f64 {
     let lo = p[0].min(p[1]).min(p[2]);
     let hi = p[0].max(p[1]).max(p[2]);
     (lo - r).max(-r - hi)
+}
+
+/// The distance between the rectangle `|x| <= hx, |y| <= hy` and the triangle `p` in the plane
+/// (0 when they meet): between disjoint convex polygons it is reached at a vertex of one and an
+/// edge of the other, and they meet when no axis of the rectangle or normal of the triangle
+/// separates them.
+fn rectangle_triangle_distance(hx: f64, hy: f64, p: &[nalgebra::Vector2<f64>; 3]) -> f64 {
+    use nalgebra::Vector2;
+    let separation = |axis: Vector2<f64>| {
+        let r = hx * axis.x.abs() + hy * axis.y.abs();
+        let pr = p.map(|q| axis.dot(&q));
+        let (lo, hi) = (pr[0].min(pr[1]).min(pr[2]), pr[0].max(pr[1]).max(pr[2]));
+        (lo - r).max(-r - hi)
+    };
+    let mut axes = vec![Vector2::x(), Vector2::y()];
+    for e in 0..3 {
+        let d = p[(e + 1) % 3] - p[e];
+        if let Some(n) = Vector2::new(-d.y, d.x).try_normalize(0.0) {
+            axes.push(n);
+        }
+    }
+    if axes.into_iter().all(|a| separation(a) <= 0.0) {
+        return 0.0;
+    }
+    let to_rect = |q: &Vector2<f64>| Vector2::new((q.x.abs() - hx).max(0.0), (q.y.abs() - hy).max(0.0)).norm();
+    let to_segment = |c: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>| {
+        let ab = b - a;
+        let t = if ab.norm_squared() > 0.0 { ((c - a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+        (a + ab * t - c).norm()
+    };
+    let mut best = p.iter().map(to_rect).fold(f64::INFINITY, f64::min);
+    for (sx, sy) in [(-1.0, -1.0), (-1.0, 1.0), (1.0, -1.0), (1.0, 1.0)] {
+        let c = Vector2::new(sx * hx, sy * hy);
+        for e in 0..3 {
+            best = best.min(to_segment(c, p[e], p[(e + 1) % 3]));
+        }
+    }
+    best
 }

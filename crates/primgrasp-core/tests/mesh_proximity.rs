@@ -60,3 +60,51 @@ fn same_verdict_and_distance_as_the_unculled_query() {
     // Every verdict is exercised.
     assert!(counts.iter().all(|&c| c > 200), "{counts:?}");
 }
+
+/// The exact distance from a point to an axis-aligned box of half extents `h` at the origin.
+fn point_box_distance(p: &Vec3, h: &Vec3) -> f64 {
+    Vec3::new((p.x.abs() - h.x).max(0.0), (p.y.abs() - h.y).max(0.0), (p.z.abs() - h.z).max(0.0)).norm()
+}
+
+#[test]
+fn certified_distances_of_parallel_faces_are_exact_lower_bounds() {
+    // A box piece and single triangles lying in planes parallel to one of its faces (where GJK
+    // overstates distances): the certified distance is never above the true one (the minimum of
+    // the exact point-to-box distance over a dense sampling of the triangle, less the sampling
+    // error) and within the sampling error of it.
+    let mut rng = Rng(5);
+    let h = Vec3::new(0.011, 0.005, 0.0175);
+    let piece = ConvexPiece::aabb([-h.x, -h.y, -h.z], [h.x, h.y, h.z]);
+    let mut checked = 0;
+    for case in 0..300 {
+        let k = case % 3;
+        let height = h[k] + rng.range(1e-5, 0.004);
+        let side = if rng.uniform() < 0.5 { 1.0 } else { -1.0 };
+        let corner = |rng: &mut Rng| {
+            let mut p = Vec3::new(rng.range(-0.03, 0.03), rng.range(-0.03, 0.03), rng.range(-0.03, 0.03));
+            p[k] = side * height;
+            Pt3::from(p)
+        };
+        let tri = [corner(&mut rng), corner(&mut rng), corner(&mut rng)];
+        if (tri[1] - tri[0]).cross(&(tri[2] - tri[0])).norm() < 1e-6 {
+            continue;
+        }
+        let mesh = TriMesh::new(tri.to_vec(), vec![[0, 1, 2]]).unwrap();
+        let (_, certified) = primgrasp_core::mesh_proximity::distance_piece_mesh(&Pose::identity(), piece.shape.as_ref(), &Pose::identity(), &mesh, 0.1);
+        let n = 200;
+        let mut sampled = f64::INFINITY;
+        for i in 0..=n {
+            for j in 0..=(n - i) {
+                let (a, b) = (i as f64 / n as f64, j as f64 / n as f64);
+                let p = tri[0].coords * (1.0 - a - b) + tri[1].coords * a + tri[2].coords * b;
+                sampled = sampled.min(point_box_distance(&p, &h));
+            }
+        }
+        let edge = (0..3).map(|e| (tri[(e + 1) % 3] - tri[e]).norm()).fold(0.0, f64::max);
+        let resolution = edge / n as f64;
+        assert!(certified <= sampled + 1e-12, "case {case}: certified {certified} above a sampled distance {sampled}");
+        assert!(certified >= sampled - resolution - 1e-12, "case {case}: certified {certified} far below {sampled}");
+        checked += 1;
+    }
+    assert!(checked > 250);
+}
