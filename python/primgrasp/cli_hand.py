@@ -67,7 +67,11 @@ def load(name_or_file: str, profile: Path | None) -> tuple[Any, dict[str, Any] |
         warnings.simplefilter("ignore", UserWarning)  # the inferred profile: printed below
         spec = load_hand_spec(path, profile)
     where = str(path) if profile is None else f"{path} (profile {profile})"
-    return Hand(compile_spec(spec, where), str(path)), spec, profile is None
+    return (
+        Hand(compile_spec(spec, where), str(path), profile=spec.get("profile")),
+        spec,
+        profile is None,
+    )
 
 
 def _joint_rows(hand: Any, spec: Mapping[str, Any] | None) -> list[dict[str, Any]]:
@@ -90,7 +94,7 @@ def _joint_rows(hand: Any, spec: Mapping[str, Any] | None) -> list[dict[str, Any
     from primgrasp.viewer.model import probe_joints
 
     probed = probe_joints(hand)
-    return [{"name": j, **probed[j], "dof": "-"} for j in hand.joint_names]
+    return [{**probed[j], "name": j} for j in hand.joint_names]
 
 
 def _value(v: float | None, kind: str) -> str:
@@ -123,9 +127,7 @@ def tables(hand: Any, spec: Mapping[str, Any] | None) -> list[Table]:
     kinds = {r["name"]: str(r["type"]) for r in rows}
     joints = Table(
         title=f"Moving joints ({len(rows)})",
-        caption=None
-        if spec is not None
-        else "built-in hand: type and limits as its compiled model moves and clamps them",
+        caption=None,
     )
     cols = ["joint", "type", "lower", "upper"]
     if spec is not None:

@@ -319,6 +319,37 @@ impl PyHand {
         self.model.joints.iter().filter(|j| j.moves()).map(|j| j.name.clone()).collect()
     }
 
+    /// The joint table, in joint order (fixed joints included): each a dict with `name`,
+    /// `type` (revolute, prismatic or fixed; the Barrett's DH joints are revolute), `parent` and
+    /// `child` link names, `lower` and `upper` (rad or m), `dof` (name or None), `scale`,
+    /// `offset` (`q = scale * q_dof + offset`) and `breakaway`.
+    #[getter]
+    fn joints<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        use primgrasp_core::hand::JointMotion;
+        let m = &self.model;
+        let out = PyList::empty(py);
+        for j in &m.joints {
+            let d = PyDict::new(py);
+            d.set_item("name", &j.name)?;
+            let kind = match j.motion {
+                JointMotion::Revolute(_) | JointMotion::Dh(_) => "revolute",
+                JointMotion::Prismatic(_) => "prismatic",
+                JointMotion::Fixed => "fixed",
+            };
+            d.set_item("type", kind)?;
+            d.set_item("parent", &m.links[j.parent].name)?;
+            d.set_item("child", &m.links[j.child].name)?;
+            d.set_item("lower", j.lower)?;
+            d.set_item("upper", j.upper)?;
+            d.set_item("dof", j.dof.map(|k| m.dofs[k].name.clone()))?;
+            d.set_item("scale", j.scale)?;
+            d.set_item("offset", j.offset)?;
+            d.set_item("breakaway", j.breakaway)?;
+            out.append(d)?;
+        }
+        Ok(out)
+    }
+
     /// DOF names.
     #[getter]
     fn dof_names(&self) -> Vec<String> {

@@ -36,11 +36,13 @@ class Hand:
         core: the core's model (``primgrasp._core.Hand``).
         source: ``builtin:NAME`` or the hand file's path.
         params: the built-in hand's size parameters (m), if any were given.
+        profile: a hand file's grasp profile as loaded or inferred (docs/grasp-profile.md).
     """
 
     core: Any
     source: str
     params: Mapping[str, Any] = field(default_factory=dict)
+    profile: Mapping[str, Any] | None = None
 
     @property
     def name(self) -> str:
@@ -56,6 +58,13 @@ class Hand:
     def joint_names(self) -> tuple[str, ...]:
         """Moving joint names: the keys of a grasp's ``joints``."""
         return tuple(self.core.joint_names)
+
+    @functools.cached_property
+    def joints(self) -> tuple[dict[str, Any], ...]:
+        """The joint table (fixed joints included), each a dict: ``name``, ``type`` (revolute,
+        prismatic, fixed), ``parent``, ``child``, ``lower``, ``upper`` (rad or m), ``dof``,
+        ``scale``, ``offset`` (``q = scale * q_dof + offset``) and ``breakaway``."""
+        return tuple(dict(j) for j in self.core.joints)
 
     @property
     def dof_names(self) -> tuple[str, ...]:
@@ -111,8 +120,10 @@ class Hand:
                 for n, pieces in self.geometry.items()
             ],
             "joints": list(self.joint_names),
+            "joint_types": {j["name"]: j["type"] for j in self.joints if j["type"] != "fixed"},
             "dofs": list(self.dof_names),
             "preshapes": list(self.preshape_names),
+            **({"profile": dict(self.profile)} if self.profile is not None else {}),
         }
 
     def __repr__(self) -> str:
@@ -200,7 +211,7 @@ def load_hand(
         if profile is None or isinstance(profile, Mapping)
         else f"{path} (profile {profile})"
     )
-    return Hand(compile_spec(spec, where), str(path))
+    return Hand(compile_spec(spec, where), str(path), profile=spec.get("profile"))
 
 
 def default_hand() -> Hand:

@@ -320,6 +320,9 @@ class HandModel:
     def joint_kinds(self) -> dict[str, str]:
         """Joint name -> ``revolute`` or ``prismatic`` (:func:`probe_joints` of
         :attr:`hand`); empty when the hand cannot be loaded (then values are shown bare)."""
+        rec = self.record
+        if isinstance(rec, Mapping) and isinstance(rec.get("joint_types"), Mapping):
+            return {str(k): str(v) for k, v in rec["joint_types"].items()}
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # the kinds do not depend on the profile
@@ -329,45 +332,10 @@ class HandModel:
             return {}
 
 
-def _rotation_angle(qa: Any, qb: Any) -> float:
-    """The angle (rad) of the rotation between unit quaternions ``qa`` and ``qb``."""
-    d = min(1.0, abs(float(np.dot(np.asarray(qa, float), np.asarray(qb, float)))))
-    return 2.0 * math.acos(d)
-
-
 def probe_joints(hand: Any) -> dict[str, dict[str, Any]]:
-    """A hand's moving joints as its compiled model shows them through its forward kinematics
-    (the core exposes no joint table; a hand file's spec has one): ``type`` (revolute if a
-    link turns when the joint moves, else prismatic), ``lower`` and ``upper`` (the values the
-    model clamps to, measured from the moved links as offsets from joint value 0, so exact for
-    limits that bracket 0 and revolute limits within +-pi)."""
-    base_joints = hand.preshape_joints(hand.preshape_names[0]) if hand.preshape_names else {}
-    zero = {k: 0.0 for k in hand.joint_names}
-    origin = ([0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0])
-    at_zero = hand.link_poses(*origin, {**base_joints, **zero})
-    out: dict[str, dict[str, Any]] = {}
-    for j in hand.joint_names:
-        info: dict[str, Any] = {"type": "?", "lower": None, "upper": None}
-        for sign, key in ((1.0, "upper"), (-1.0, "lower")):
-            moved = hand.link_poses(*origin, {**base_joints, **zero, j: sign * 1e3})
-            best = (0.0, 0.0)  # (turn, shift) of the link that moved most
-            for link, p in moved.items():
-                z = at_zero[link]
-                turn = _rotation_angle(p["wxyz"], z["wxyz"])
-                shift = float(np.linalg.norm(np.subtract(p["position"], z["position"])))
-                if (turn, shift) > best:
-                    best = (turn, shift)
-            turn, shift = best
-            if turn > 1e-9:
-                info["type"] = "revolute"
-                info[key] = sign * turn
-            elif shift > 1e-12:
-                info["type"] = "prismatic" if info["type"] == "?" else info["type"]
-                info[key] = sign * shift
-            else:
-                info[key] = 0.0
-        out[j] = info
-    return out
+    """A hand's moving joints from the core's joint table: joint name -> ``type`` (revolute or
+    prismatic), ``lower``, ``upper`` (rad or m), ``dof``, ``scale``, ``offset``."""
+    return {j["name"]: dict(j) for j in hand.joints if j["type"] != "fixed"}
 
 
 def joint_value_text(value: float, kind: str, digits: int = 1) -> str:
