@@ -431,8 +431,8 @@ CASES = [
         "box",
         False,
         marks=edge_bug(
-            "candidate 7 (approach +y, thumb +z, back-off 8): f0 ends 0.159 mm inside the box"
-            " edge y = 0.02, z = -0.025, parallel to its face"
+            "candidates 8 and 9 (approach -z onto the top face, thumb +x / +y), accepted as"
+            " force closure: f0's tip edge ends 1.09 mm / 2.21 mm inside the box's side face"
         ),
     ),
     pytest.param("tri", "sphere", False),
@@ -444,10 +444,7 @@ CASES = [
         "tri",
         "box",
         True,
-        marks=edge_bug(
-            "candidates 8 and 9 (approach -z onto the top face, thumb +x / +y): f0's tip edge"
-            " ends 1.09 mm / 2.21 mm inside the box's side face"
-        ),
+        marks=edge_bug("candidates 8 and 9, as with friction"),
     ),
     pytest.param("tri", "sphere", True),
     pytest.param("tri", "cylinder", True),
