@@ -11,10 +11,16 @@ candidate's final closing:
 - where a finger's flat pad face meets the object's support set along the face normal (the
   analytic case: the object's closest points to the face plane lie on the face), the face lies
   within (0, 0.1 mm] of the object surface (1e-6 m tolerance on top), and the finger's contacts
-  are those support points, on the surface, with normals along the closing axis;
+  are points of the surface within the contact threshold of it, the nearest on its support
+  set, with normals along the face normal (the closing axis; within 1e-2 rad);
 - MuJoCo's own collision (an MJCF with the hand's pieces at the final link poses and the
   object) finds no penetration deeper than 1e-5 m between a link and the object or between
   two links the core checks against each other.
+
+Each case runs with friction (a candidate reports its accepted grasp) and without (no
+candidate reaches force closure, so each reports its first closing, at the approach stop).
+Four cases are strict xfails for a core bug (bench/README.md, "Hands"): a link face closing on
+a mesh edge parallel to it ends inside the object.
 
 A jaw closed on nothing (the palm frame is put 0.3 m beside the hand, so the approach misses
 the object) stops with its pads within 0.1 mm of each other and not overlapping; the same for
