@@ -9,7 +9,8 @@
 # the grasp), the palm frame on the palm face at z = -0.01 m, between the thumb and the
 # fingers' knuckles. thj1 and the fingers' j0 turn a finger about its own long axis (its
 # flexion plane), they stay where the preshape puts them: spherical splays the index and ring
-# fingers' flexion planes 0.25 rad outwards.
+# fingers' flexion planes 0.25 rad outwards. The closing joints open at their lower limits
+# (the core's rule for a DOF a preshape does not name: the end opposite its closing direction).
 schema_version: 1
 palm_link: palm
 palm_offset: {position: [0.0111, 0.0, -0.01], wxyz: [1.0, 0.0, 0.0, 0.0]}
