@@ -19,8 +19,9 @@ candidate's final closing:
 
 Each case runs with friction (a candidate reports its accepted grasp) and without (no
 candidate reaches force closure, so each reports its first closing, at the approach stop).
-Four cases are strict xfails for a core bug (bench/README.md, "Hands"): a link face closing on
-a mesh edge parallel to it ends inside the object.
+A link face closing on a mesh edge parallel to it (the cylinder's 48-gon edges under a jaw pad,
+a box edge under a finger) once ended inside the object: parry's margin-limited GJK called
+those triangles disjoint; the core now asks GJK without a margin and certifies each answer.
 
 A jaw closed on nothing (the palm frame is put 0.3 m beside the hand, so the approach misses
 the object) stops with its pads within 0.1 mm of each other and not overlapping; the same for
@@ -409,49 +410,19 @@ JOINT_LIMITS = {
 
 JAW_FINGERS = {"left": "left_joint", "right": "right_joint"}
 TRI_FINGERS = {f"f{i}": f"j{i}" for i in range(3)}
-# Core bugs these cases expose (see the report in bench/README.md, "Hands"): a finger face
-# closing on a mesh edge that lies parallel to it ends inside the object.
-EDGE_BUG = "core bug: a link face closing on a parallel mesh edge ends inside the object"
-
-
-def edge_bug(why: str) -> pytest.MarkDecorator:
-    return pytest.mark.xfail(strict=True, raises=ClosingError, reason=f"{EDGE_BUG}: {why}")
-
-
 # (hand, object, frictionless): frictionless, no candidate is force closure, so every
 # candidate reports its first closing, at the approach stop; with friction, the accepted one.
 CASES = [
     pytest.param("jaw", "box", False),
     pytest.param("jaw", "sphere", False),
-    pytest.param(
-        "jaw",
-        "cylinder",
-        False,
-        marks=edge_bug(
-            "candidate 8 (approach +x, thumb -y): the left pad ends 7.0 um inside the 48-gon's"
-            " vertical edge at y = 0.02 (left_joint 0.019993, expected 0.02005)"
-        ),
-    ),
-    pytest.param(
-        "tri",
-        "box",
-        False,
-        marks=edge_bug(
-            "candidates 8 and 9 (approach -z onto the top face, thumb +x / +y), accepted as"
-            " force closure: f0's tip edge ends 1.09 mm / 2.21 mm inside the box's side face"
-        ),
-    ),
+    pytest.param("jaw", "cylinder", False),
+    pytest.param("tri", "box", False),
     pytest.param("tri", "sphere", False),
     pytest.param("tri", "cylinder", False),
     pytest.param("jaw", "box", True),
     pytest.param("jaw", "sphere", True),
-    pytest.param("jaw", "cylinder", True, marks=edge_bug("candidate 8, as with friction (7.0 um)")),
-    pytest.param(
-        "tri",
-        "box",
-        True,
-        marks=edge_bug("candidates 8 and 9, as with friction"),
-    ),
+    pytest.param("jaw", "cylinder", True),
+    pytest.param("tri", "box", True),
     pytest.param("tri", "sphere", True),
     pytest.param("tri", "cylinder", True),
 ]

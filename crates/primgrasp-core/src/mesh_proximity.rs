@@ -38,7 +38,10 @@
 //!    unit vector between the witness points, the shapes' support points along `n` give the
 //!    separation `L` of their projections on `n`, a lower bound; when GJK has converged, `L`
 //!    equals its distance (to rounding), and the distance stands. Otherwise the larger of `L`
-//!    and the separating-axis bound `lb` of step 2 is used instead.
+//!    and the separating-axis bound `lb` of step 2 is used instead. A box piece and a triangle
+//!    parallel to one of its faces get their exact distance
+//!    ([`PieceBox::parallel_triangle_distance`]). And GJK is never asked with a margin: its
+//!    early "disjoint" verdict was wrong where a face closes on a parallel mesh edge.
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::partitioning::BvhNode;
@@ -243,7 +246,8 @@ fn closest_points_certified(
         let tri = mesh.triangle(i);
         // GJK can overstate a distance (step 4): its answers are certified, and a triangle
         // parallel to a face of a box piece, where it fails, gets its exact distance whatever
-        // GJK says.
+        // GJK says. GJK is asked without a margin: its margin-limited "disjoint" was wrong for
+        // a face closing on a parallel mesh edge (3 mm or more for a true 15 um).
         let exact = match (bx.parallel_axis(&tri), piece.as_cuboid().is_some()) {
             (Some(k), true) => Some(bx.parallel_triangle_distance(k, &tri)),
             _ => None,
@@ -251,7 +255,7 @@ fn closest_points_certified(
         if let Some(e) = exact {
             certified = certified.min(e);
         }
-        match DefaultQueryDispatcher.closest_points(&rel, &tri, piece, cut) {
+        match DefaultQueryDispatcher.closest_points(&rel, &tri, piece, f64::MAX) {
             Ok(ClosestPoints::Intersecting) => return (ClosestPoints::Intersecting, 0.0),
             Ok(ClosestPoints::WithinMargin(on_tri, on_piece)) => {
                 let d = (on_tri - rel * on_piece).norm();
