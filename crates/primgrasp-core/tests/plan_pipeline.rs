@@ -84,3 +84,27 @@ fn a_hand_standoff_moves_every_start_along_its_approach() {
         assert!(((b.position - a.position) - a.approach.into_inner() * 0.03).norm() < 1e-12);
     }
 }
+
+#[test]
+fn the_arm_carries_the_palm_at_the_profile_mount() {
+    // With a mount of 30 mm along the tool's z, every reached grasp's arm configuration puts the
+    // tool frame 30 mm behind the palm: tool_pose(q) * mount = palm (world).
+    use primgrasp_core::math::Pose;
+    let mut scene = common::cylinder_scene(0.035, 0.12, "glass");
+    scene.workcell.arm = Some(primgrasp_core::arm::puma560(Pose::translation(-0.45, 0.1, -0.3)));
+    let mount = Pose::translation(0.0, 0.0, 0.03);
+    scene.hand.mount = Some(mount);
+    let r = primgrasp_core::plan::plan(&scene, &Default::default(), &std::sync::atomic::AtomicUsize::new(0)).unwrap();
+    let arm = scene.workcell.arm.as_ref().unwrap();
+    let mut checked = 0;
+    for t in &r.trials {
+        let Some(g) = &t.grasp else { continue };
+        let Some(q) = &g.arm_joints else { continue };
+        let palm = scene.workcell.object_pose * g.palm_pose;
+        let held = arm.tool_pose(q) * mount;
+        assert!((held.translation.vector - palm.translation.vector).norm() < 1e-6);
+        assert!(held.rotation.angle_to(&palm.rotation) < 1e-6);
+        checked += 1;
+    }
+    assert!(checked > 5, "only {checked} grasps reached");
+}
