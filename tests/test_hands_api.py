@@ -206,3 +206,41 @@ def test_a_zero_approach_in_a_profile_is_an_error(tmp_path: Path) -> None:
     prof.write_text(PINCH_PROFILE.replace("approach: [0, 0, 1]", "approach: [0, 0, 0]"))
     with pytest.raises(HandError, match=r"zero\.yaml.*approach"):
         pg.load_hand(urdf, prof)
+
+
+PINCH_MJCF = """<mujoco model="mjpinch">
+  <worldbody>
+    <body name="base">
+      <geom type="box" size="0.03 0.06 0.02" pos="0 0 -0.02"/>
+      <body name="left">
+        <joint name="left_slide" type="slide" axis="0 1 0" range="0 0.05"/>
+        <geom type="box" size="0.01 0.005 0.03" pos="0 0.005 0.03"/>
+      </body>
+      <body name="right">
+        <joint name="right_slide" type="slide" axis="0 -1 0" range="0 0.05"/>
+        <geom type="box" size="0.01 0.005 0.03" pos="0 -0.005 0.03"/>
+      </body>
+    </body>
+  </worldbody>
+  <equality><joint joint1="right_slide" joint2="left_slide" polycoef="0 1 0 0 0"/></equality>
+</mujoco>
+"""
+
+
+def test_an_mjcf_hand_in_a_scene_plans_with_its_body_and_joint_names(tmp_path: Path) -> None:
+    (tmp_path / "pinch.xml").write_text(PINCH_MJCF)
+    (tmp_path / "pinch.yaml").write_text(PINCH_PROFILE.replace("slide_l", "left_slide"))
+    doc = {
+        "schema_version": 1,
+        "object": {"example": "phone"},
+        "hand": {"mjcf": str(tmp_path / "pinch.xml"), "profile": str(tmp_path / "pinch.yaml")},
+    }
+    scene = scene_from_dict(doc)
+    h = scene.hand_model
+    assert h.name == "mjpinch" and set(h.joint_names) == {"left_slide", "right_slide"}
+    # The equality makes right_slide follow left_slide's DOF.
+    right = next(j for j in h.joints if j["name"] == "right_slide")
+    assert right["dof"] == "left_slide" and right["scale"] == 1.0
+    r = pg.plan(scene, threads=1, density="coarse")
+    assert r.summary.force_closure > 0
+    assert set(r.grasps[0].link_poses) >= {"base", "left", "right"}
