@@ -11,7 +11,10 @@
 # flexion plane), they stay where the preshape puts them: spherical splays the index and ring
 # fingers' flexion planes 0.25 rad outwards. The closing joints open at their lower limits
 # (the core's rule for a DOF a preshape does not name: the end opposite its closing direction).
+# The opposed thumb reaches 130 mm out of the palm face, past the rules' 80 mm start: start
+# 140 mm out (mug: 4 start collisions instead of 14; airplane 20 instead of 49).
 schema_version: 1
+standoff: 0.14
 palm_link: palm
 palm_offset: {position: [0.0111, 0.0, -0.01], wxyz: [1.0, 0.0, 0.0, 0.0]}
 approach: [1.0, 0.0, 0.0]
