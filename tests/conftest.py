@@ -10,6 +10,14 @@ import trimesh
 from primgrasp.scene import GraspObject, Primitive, Scene, mass_properties
 
 GRASPIT_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "graspit-objects"
+# Third-party hand files (never in the repository; tests that use them skip without them) and
+# our own grasp profiles for them (bench/profiles, docs/grasp-profile.md).
+HANDS_DATA = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "hands"
+FRANKA = HANDS_DATA / "franka_hand" / "franka_hand.urdf"
+ALLEGRO = HANDS_DATA / "allegro" / "right_hand_collision.xml"
+PROFILES = Path(__file__).resolve().parents[1] / "bench" / "profiles"
+FRANKA_PROFILE = (PROFILES / "franka_hand.yaml").read_text()
+ALLEGRO_PROFILE = (PROFILES / "allegro_right.yaml").read_text()
 
 
 def cylinder_scene(r: float = 0.04, h: float = 0.10, material: str = "glass") -> Scene:

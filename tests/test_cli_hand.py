@@ -12,21 +12,11 @@ import pytest
 from PIL import Image
 from typer.testing import CliRunner
 
+from conftest import FRANKA, FRANKA_PROFILE
 from primgrasp.cli import app
 from primgrasp.cli_hand import PICTURE_SIZE
 from primgrasp.hands import load_hand, load_hand_spec, load_profile
 from primgrasp.viewer.model import probe_joints
-
-FRANKA = Path("/work/shared/data/hands/franka_hand/franka_hand.urdf")
-FRANKA_PROFILE = """\
-schema_version: 1
-palm_link: fr3_hand
-palm_offset: {position: [0, 0, 0.0584], wxyz: [1, 0, 0, 0]}
-approach: [0, 0, 1]
-thumb: [0, -1, 0]
-close: {fr3_finger_joint1: -1.0}
-preshapes: {cylindrical: {fr3_finger_joint1: 0.04}, spherical: {fr3_finger_joint1: 0.04}}
-"""
 
 
 def run(*args: str) -> tuple[int, str]:

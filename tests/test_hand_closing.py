@@ -42,9 +42,10 @@ import trimesh
 from scipy.optimize import linprog
 
 import primgrasp as pg
+from conftest import HANDS_DATA, PROFILES
 from primgrasp.scene import GraspObject, Primitive, Sampling, Scene, mass_properties
 
-HANDS = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "hands"
+HANDS = HANDS_DATA
 ALLEGRO = HANDS / "allegro" / "right_hand_collision.xml"
 GAP = 1e-4  # the core's contact gap (SimSettings::gap)
 TOL = 1e-6  # on top of the gap
@@ -527,7 +528,7 @@ def test_three_fingers_closed_on_nothing_meet_without_overlap(
 
 # --- the Allegro (third-party file, when present) ------------------------------------------
 
-ALLEGRO_PROFILE = Path(__file__).resolve().parents[1] / "bench" / "profiles" / "allegro_right.yaml"
+ALLEGRO_PROFILE = PROFILES / "allegro_right.yaml"
 
 
 @pytest.fixture(scope="module")

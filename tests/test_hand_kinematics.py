@@ -21,8 +21,9 @@ import pytest
 import yourdfpy
 
 import primgrasp as pg
+from conftest import HANDS_DATA
 
-HANDS = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "hands"
+HANDS = HANDS_DATA
 FRANKA = HANDS / "franka_hand" / "franka_hand.urdf"
 ALLEGRO = HANDS / "allegro" / "right_hand_collision.xml"
 POS_TOL = 1e-9  # m

@@ -17,10 +17,11 @@ import trimesh
 import yourdfpy
 from scipy.spatial import ConvexHull
 
+from conftest import HANDS_DATA
 from primgrasp.hands import HandError, load_hand_spec, load_mjcf, load_urdf, spec_link_poses
 from primgrasp.hands.spec import dof_limits, matrix_from_pose, quat_to_matrix, validate_spec
 
-HANDS = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "hands"
+HANDS = HANDS_DATA
 FRANKA = HANDS / "franka_hand" / "franka_hand.urdf"
 ALLEGRO = HANDS / "allegro" / "right_hand_collision.xml"
 TOL = 1e-9

@@ -18,6 +18,7 @@ from PIL import Image
 from typer.testing import CliRunner
 
 import primgrasp as pg
+from conftest import ALLEGRO, ALLEGRO_PROFILE, FRANKA, FRANKA_PROFILE
 from primgrasp.cli_view import report
 from primgrasp.hands import Hand, load_hand
 from primgrasp.report import GWS_SIZE, ReportFiles, build_report
@@ -27,29 +28,6 @@ from primgrasp.viewer import model
 from primgrasp.viewer.browser import HeadlessChromium, install_chromium
 
 REPO = Path(__file__).resolve().parents[1]
-HANDS = Path("/work/shared/data/hands")
-FRANKA = HANDS / "franka_hand" / "franka_hand.urdf"
-ALLEGRO = HANDS / "allegro" / "right_hand_collision.xml"
-# Simple grasp profiles for the third-party hands (docs/grasp-profile.md).
-FRANKA_PROFILE = """\
-schema_version: 1
-palm_link: fr3_hand
-palm_offset: {position: [0, 0, 0.0584], wxyz: [1, 0, 0, 0]}
-approach: [0, 0, 1]
-thumb: [0, -1, 0]
-close: {fr3_finger_joint1: -1.0}
-preshapes: {cylindrical: {fr3_finger_joint1: 0.04}, spherical: {fr3_finger_joint1: 0.04}}
-"""
-ALLEGRO_PROFILE = """\
-schema_version: 1
-palm_link: palm
-palm_offset: {position: [0.0111, 0, -0.0475], wxyz: [1, 0, 0, 0]}
-approach: [1, 0, 0]
-thumb: [0, -1, 0]
-close: {ffj1: 1, ffj2: 1, ffj3: 1, mfj1: 1, mfj2: 1, mfj3: 1, rfj1: 1, rfj2: 1, rfj3: 1,
-        thj0: 1, thj1: 1, thj2: 1, thj3: 1}
-preshapes: {cylindrical: {}, spherical: {}}
-"""
 
 
 @pytest.fixture(scope="module", params=["barrett_bh8", "parallel_jaw", "franka", "allegro"])
