@@ -58,6 +58,7 @@ from primgrasp.hands.spec import (
     capsule_piece,
     convex_piece,
     cylinder_piece,
+    fixed_joint,
     pose_from_matrix,
     quat_to_matrix,
     sphere_piece,
@@ -221,20 +222,7 @@ def load_mjcf(path: str | PathLike[str]) -> dict[str, Any]:
 
 
 def _fixed(name: str, parent: str, child: str, origin: np.ndarray) -> dict[str, Any]:
-    return {
-        "name": name,
-        "type": "fixed",
-        "parent": parent,
-        "child": child,
-        "origin": pose_from_matrix(origin),
-        "axis": [1.0, 0.0, 0.0],
-        "lower": 0.0,
-        "upper": 0.0,
-        "dof": None,
-        "scale": 1.0,
-        "offset": 0.0,
-        "breakaway": False,
-    }
+    return fixed_joint(name, parent, child, pose_from_matrix(origin))
 
 
 def _joint(

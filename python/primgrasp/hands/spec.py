@@ -176,6 +176,27 @@ def visual_mesh(
     return {"vertices": v.tolist(), "faces": f.tolist(), "pose": _pose(pose)}
 
 
+def fixed_joint(
+    name: str, parent: str, child: str, origin: Mapping[str, Any], kind: str = "fixed"
+) -> dict[str, Any]:
+    """A spec joint of type ``kind`` with the neutral fields of a fixed joint (no DOF, zero
+    limits, unit scale): a loader fills in the motion of a moving one."""
+    return {
+        "name": name,
+        "type": kind,
+        "parent": parent,
+        "child": child,
+        "origin": dict(origin),
+        "axis": [1.0, 0.0, 0.0],
+        "lower": 0.0,
+        "upper": 0.0,
+        "dof": None,
+        "scale": 1.0,
+        "offset": 0.0,
+        "breakaway": False,
+    }
+
+
 def joint_value(joint: Mapping[str, Any], q_dof: float) -> float:
     """The joint's value (rad or m) for its DOF at ``q_dof``: ``scale * q_dof + offset``."""
     return float(joint["scale"]) * float(q_dof) + float(joint["offset"])

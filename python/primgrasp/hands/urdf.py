@@ -34,6 +34,7 @@ from primgrasp.hands.spec import (
     box_piece,
     convex_piece,
     cylinder_piece,
+    fixed_joint,
     pose_from_matrix,
     sphere_piece,
     visual_mesh,
@@ -276,20 +277,7 @@ def load_urdf(path: str | PathLike[str]) -> dict[str, Any]:
     joints = []
     dofs: list[str] = []
     for j in ordered:
-        spec_j: dict[str, Any] = {
-            "name": j.name,
-            "type": _SPEC_TYPE[j.type],
-            "parent": j.parent,
-            "child": j.child,
-            "origin": _origin(j.origin),
-            "axis": [1.0, 0.0, 0.0],
-            "lower": 0.0,
-            "upper": 0.0,
-            "dof": None,
-            "scale": 1.0,
-            "offset": 0.0,
-            "breakaway": False,
-        }
+        spec_j = fixed_joint(j.name, j.parent, j.child, _origin(j.origin), _SPEC_TYPE[j.type])
         if j.type != "fixed":
             axis = np.asarray([1.0, 0.0, 0.0] if j.axis is None else j.axis, dtype=float)
             n = float(np.linalg.norm(axis))
