@@ -93,8 +93,8 @@ pub struct ClosingModel {
     ancestors: Vec<Vec<usize>>,
     /// For each link, `rho` about its own joint (0 when prismatic or fixed).
     own_radius: Vec<f64>,
-    /// Bounding sphere (link frame) of each link.
-    spheres: Vec<(Pt3, f64)>,
+    /// Bounding sphere (link frame) of each piece of each link.
+    spheres: Vec<Vec<(Pt3, f64)>>,
     /// Per preshape (in [`Preshape::ALL`] order): the link pairs checked against each other.
     pairs: [Vec<(usize, usize)>; 4],
 }
@@ -105,7 +105,7 @@ impl ClosingModel {
         let n = hand.links.len();
         let ancestors: Vec<Vec<usize>> = (0..n).map(|l| hand.ancestor_joints(l)).collect();
         let own_radius = (0..n).map(|l| hand.parent_joint(l).map_or(0.0, |j| hand.joints[j].radius_in_child(hand.links[l].vertices()))).collect();
-        let spheres = hand.links.iter().map(|l| l.bounding_sphere()).collect();
+        let spheres = hand.links.iter().map(|l| l.pieces.iter().map(piece_sphere).collect()).collect();
         let pairs = Preshape::ALL.map(|p| {
             let Some(state) = hand.preshapes[p.index()].as_ref() else { return Vec::new() };
             let poses = hand.link_poses(state);
@@ -115,7 +115,7 @@ impl ClosingModel {
                     if hand.links[a].pieces.is_empty() || hand.links[b].pieces.is_empty() || hand.pair_excluded(a, b) {
                         continue;
                     }
-                    if link_distance(hand, a, &poses[a].1, b, &poses[b].1) > world_gap {
+                    if link_distance(hand, &[], a, &poses[a].1, b, &poses[b].1) > world_gap {
                         out.push((a, b));
                     }
                 }
@@ -131,13 +131,46 @@ impl ClosingModel {
     }
 }
 
-/// A certified lower bound of the distance between links `a` and `b` at their poses (0 when
-/// they overlap).
-fn link_distance(hand: &HandModel, a: usize, pa: &Pose, b: usize, pb: &Pose) -> f64 {
+/// The centre and radius of a sphere containing a piece (link frame): the centre of its
+/// vertices' bounding box and the largest vertex distance from it.
+fn piece_sphere(p: &crate::hand::ConvexPiece) -> (Pt3, f64) {
+    let mut lo = Vec3::repeat(f64::INFINITY);
+    let mut hi = -lo;
+    for v in &p.vertices {
+        lo = lo.inf(&v.coords);
+        hi = hi.sup(&v.coords);
+    }
+    let c = Pt3::from((lo + hi) * 0.5);
+    (c, p.vertices.iter().map(|v| (v - c).norm()).fold(0.0, f64::max))
+}
+
+/// A lower bound of the distance between links `a` and `b` from their pieces' bounding spheres
+/// (`spheres[l][k]`, link frame).
+fn sphere_distance(spheres: &[Vec<(Pt3, f64)>], a: usize, pa: &Pose, b: usize, pb: &Pose) -> f64 {
     let mut best = f64::INFINITY;
-    for p in &hand.links[a].pieces {
+    for (ca, ra) in &spheres[a] {
+        let wa = pa * ca;
+        for (cb, rb) in &spheres[b] {
+            best = best.min((wa - pb * cb).norm() - ra - rb);
+        }
+    }
+    best.max(0.0)
+}
+
+/// A certified lower bound of the distance between links `a` and `b` at their poses (0 when
+/// they overlap). With `spheres` (the pieces' bounding spheres, or none), piece pairs whose
+/// spheres are already farther apart than the best distance so far are skipped.
+fn link_distance(hand: &HandModel, spheres: &[Vec<(Pt3, f64)>], a: usize, pa: &Pose, b: usize, pb: &Pose) -> f64 {
+    let mut best = f64::INFINITY;
+    for (i, p) in hand.links[a].pieces.iter().enumerate() {
         let xa = pa * p.local;
-        for q in &hand.links[b].pieces {
+        for (k, q) in hand.links[b].pieces.iter().enumerate() {
+            if let (Some(sa), Some(sb)) = (spheres.get(a), spheres.get(b)) {
+                let ((ca, ra), (cb, rb)) = (sa[i], sb[k]);
+                if (pa * ca - pb * cb).norm() - ra - rb >= best {
+                    continue;
+                }
+            }
             let xb = pb * q.local;
             let d = crate::collision::convex_distance(&xa, p.shape.as_ref(), &xb, q.shape.as_ref());
             best = best.min(d);
@@ -542,14 +575,13 @@ impl TrialContext<'_> {
                 continue;
             }
             *lb = f64::NAN;
-            let (ca, ra) = cm.spheres[a];
-            let (cb, rb) = cm.spheres[b];
-            let centres = (pose(a, poses) * ca - pose(b, poses) * cb).norm();
-            if centres - ra - rb > reach + target {
+            let spheres = sphere_distance(&cm.spheres, a, &pose(a, poses), b, &pose(b, poses));
+            if spheres > reach + target {
+                lower_bounds[k] = spheres - reach;
                 continue;
             }
 
-            let d0 = link_distance(hand, a, &pose(a, poses), b, &pose(b, poses));
+            let d0 = link_distance(hand, &cm.spheres, a, &pose(a, poses), b, &pose(b, poses));
             if d0 > reach + target {
                 lower_bounds[k] = d0 - reach;
                 continue;
@@ -564,7 +596,7 @@ impl TrialContext<'_> {
                 t = if reach > 0.0 { (t + (d - target) / reach).min(1.0) } else { 1.0 };
                 let at = self.interpolated(groups, steps, st, t);
                 let p = hand.link_poses_opt(&at);
-                d = link_distance(hand, a, &pose(a, &p), b, &pose(b, &p));
+                d = link_distance(hand, &cm.spheres, a, &pose(a, &p), b, &pose(b, &p));
                 met = d <= gap;
             }
             if !met {
