@@ -61,6 +61,16 @@
 //!
 //! Order of a cone's candidates: side grasps, apex, bottom end, rim. Loops nest in the order
 //! written above (planes, then divisions, then thumb choice, then flip; ends then rotations).
+//!
+//! **GraspIt! conventions** ([`Conventions::Graspit`], via [`generate_with`] and
+//! [`generate_all_with`]) change three choices and keep the counts, the order and everything
+//! else: a cylinder side grasp's axial thumb is `-z` (then `+z` when `F = 2`); a box face's
+//! start is `START_DISTANCE + w_n/2` from the face; and a box face's thumbs, for an approach
+//! along axis `k` with sign `s` (`s = +1` when the approach is `+e_k`, onto the `-k` face),
+//! are: `k = x`: `s e_z`, `-e_y`; `k = y`: `-s e_z`, `-e_x`; `k = z`: `s e_y`, `-e_x`; each
+//! gated by the box edge along it `<= BOX_THUMB_MAX_SPAN` and followed by its negative when
+//! `F = 2`. GraspIt lists its candidates in another order (ends before sides, divisions the
+//! other way round); the sets agree.
 
 use std::f64::consts::PI;
 
@@ -69,6 +79,7 @@ use nalgebra::{Unit, UnitQuaternion};
 use crate::hand::preshape::Preshape;
 use crate::math::{Pt3, Vec3};
 use crate::primitives::candidate::Candidate;
+use crate::primitives::conventions::Conventions;
 use crate::primitives::sampling::{Density, SamplingError, SamplingParams, MAX_CANDIDATES};
 use crate::primitives::shape::{Primitive, PrimitiveShape};
 
@@ -116,21 +127,29 @@ struct Local {
     surface: Pt3,
     approach: Vec3,
     thumb: Vec3,
+    /// Start distance beyond [`START_DISTANCE`] (GraspIt's boxes: half the box's extent).
+    extra: f64,
 }
 
 /// Collects local candidates.
 struct Out {
     items: Vec<Local>,
     flips: u32,
+    conventions: Conventions,
 }
 
 impl Out {
     /// One grasp of the cylindrical preshape and, when flips >= 2, its 180-degree copy.
     fn cylindrical(&mut self, kind: Kind, surface: Pt3, approach: Vec3, thumb: Vec3) {
+        self.cylindrical_at(kind, surface, approach, thumb, 0.0);
+    }
+
+    /// [`Out::cylindrical`] starting `extra` further out than [`START_DISTANCE`].
+    fn cylindrical_at(&mut self, kind: Kind, surface: Pt3, approach: Vec3, thumb: Vec3, extra: f64) {
         let preshape = Preshape::Cylindrical;
-        self.items.push(Local { kind, preshape, surface, approach, thumb });
+        self.items.push(Local { kind, preshape, surface, approach, thumb, extra });
         if self.flips >= 2 {
-            self.items.push(Local { kind, preshape, surface, approach, thumb: -thumb });
+            self.items.push(Local { kind, preshape, surface, approach, thumb: -thumb, extra });
         }
     }
 
@@ -140,7 +159,7 @@ impl Out {
         for k in 0..rotations {
             let angle = k as f64 * 2.0 * PI / rotations as f64;
             let thumb = UnitQuaternion::from_axis_angle(&axis, angle) * thumb0;
-            self.items.push(Local { kind, preshape: Preshape::Spherical, surface, approach, thumb });
+            self.items.push(Local { kind, preshape: Preshape::Spherical, surface, approach, thumb, extra: 0.0 });
         }
     }
 }
@@ -173,14 +192,35 @@ fn box_rules(size: [f64; 3], params: &SamplingParams, out: &mut Out) {
                     let cv = -size[v] / 2.0 + j as f64 * size[v] / (planes[v] + 1) as f64;
                     let q = Pt3::from(sign * size[n] / 2.0 * axis(n) + cu * axis(u) + cv * axis(v));
                     // Thumb along an edge the hand can span.
-                    for t in [u, v] {
-                        if size[t] <= BOX_THUMB_MAX_SPAN {
-                            out.cylindrical(Kind::BoxFace, q, approach, axis(t));
+                    match out.conventions {
+                        Conventions::Paper => {
+                            for t in [u, v] {
+                                if size[t] <= BOX_THUMB_MAX_SPAN {
+                                    out.cylindrical(Kind::BoxFace, q, approach, axis(t));
+                                }
+                            }
+                        }
+                        Conventions::Graspit => {
+                            for (t, thumb) in graspit_box_thumbs(n, -sign) {
+                                if size[t] <= BOX_THUMB_MAX_SPAN {
+                                    out.cylindrical_at(Kind::BoxFace, q, approach, thumb, size[n] / 2.0);
+                                }
+                            }
                         }
                     }
                 }
             }
         }
+    }
+}
+
+/// GraspIt's two box thumbs (axis index, direction) for an approach along axis `k` with sign `s`
+/// (`+1`: along `+e_k`), module docs.
+fn graspit_box_thumbs(k: usize, s: f64) -> [(usize, Vec3); 2] {
+    match k {
+        0 => [(2, s * axis(2)), (1, -axis(1))],
+        1 => [(2, -s * axis(2)), (0, -axis(0))],
+        _ => [(1, s * axis(1)), (0, -axis(0))],
     }
 }
 
@@ -223,6 +263,11 @@ fn divisions(n: u32) -> impl Iterator<Item = (f64, f64)> {
 fn cylinder_rules(r: f64, h: f64, params: &SamplingParams, out: &mut Out) {
     let wrap = cylinder_wraps(r, h);
     let axial = h <= SIDE_AXIAL_MAX_HEIGHT;
+    // The axial thumb: +axis (paper) or -axis (GraspIt).
+    let axial_thumb = match out.conventions {
+        Conventions::Paper => Vec3::z(),
+        Conventions::Graspit => -Vec3::z(),
+    };
     // Side grasps: approach along the inward radial normal (no loop when neither applies).
     let planes = if wrap || axial { params.planes } else { 0 };
     for (z, _) in side_planes(h, planes) {
@@ -233,7 +278,7 @@ fn cylinder_rules(r: f64, h: f64, params: &SamplingParams, out: &mut Out) {
                 out.cylindrical(Kind::CylinderSideWrap, q, -normal, Vec3::new(-sp, cp, 0.0));
             }
             if axial {
-                out.cylindrical(Kind::CylinderSideAxial, q, -normal, Vec3::z());
+                out.cylindrical(Kind::CylinderSideAxial, q, -normal, axial_thumb);
             }
         }
     }
@@ -279,8 +324,8 @@ fn cone_rules(r: f64, h: f64, params: &SamplingParams, out: &mut Out) {
 }
 
 /// All rules for one shape, in its local frame, in the documented order.
-fn generate_local(shape: &PrimitiveShape, params: &SamplingParams) -> Vec<Local> {
-    let mut out = Out { items: Vec::new(), flips: params.flips };
+fn generate_local(shape: &PrimitiveShape, params: &SamplingParams, conventions: Conventions) -> Vec<Local> {
+    let mut out = Out { items: Vec::new(), flips: params.flips, conventions };
     match *shape {
         PrimitiveShape::Box { size } => box_rules(size, params, &mut out),
         PrimitiveShape::Sphere { radius } => sphere_rules(radius, params, &mut out),
@@ -296,13 +341,24 @@ fn generate_local(shape: &PrimitiveShape, params: &SamplingParams) -> Vec<Local>
 /// `params` should pass [`SamplingParams::validate`] for the shape; if not, a zero count
 /// samples nothing, flips above 2 act as 2 and rotations divisible by 3 repeat grasps.
 pub fn generate(primitive: &Primitive, index: usize, params: &SamplingParams) -> Vec<Candidate> {
+    generate_with(primitive, index, params, Conventions::Paper)
+}
+
+/// [`generate`] with the given conventions (module docs; [`Conventions::Paper`] is
+/// [`generate`]).
+pub fn generate_with(
+    primitive: &Primitive,
+    index: usize,
+    params: &SamplingParams,
+    conventions: Conventions,
+) -> Vec<Candidate> {
     let pose = &primitive.pose;
-    generate_local(&primitive.shape, params)
+    generate_local(&primitive.shape, params, conventions)
         .into_iter()
         .map(|l| Candidate {
             primitive: index,
             preshape: l.preshape,
-            position: pose * (l.surface - START_DISTANCE * l.approach),
+            position: pose * (l.surface - (START_DISTANCE + l.extra) * l.approach),
             approach: Unit::new_normalize(pose.rotation * l.approach),
             thumb: Unit::new_normalize(pose.rotation * l.thumb),
         })
@@ -365,6 +421,20 @@ pub fn generate_all(
     density: Density,
     overrides: &[Option<SamplingParams>],
 ) -> Result<Vec<Candidate>, SamplingError> {
+    generate_all_with(primitives, density, overrides, Conventions::Paper)
+}
+
+/// [`generate_all`] with the given conventions (module docs; [`Conventions::Paper`] is
+/// [`generate_all`]). The counts, and so the errors, do not depend on the conventions.
+///
+/// # Errors
+/// As [`generate_all`].
+pub fn generate_all_with(
+    primitives: &[Primitive],
+    density: Density,
+    overrides: &[Option<SamplingParams>],
+    conventions: Conventions,
+) -> Result<Vec<Candidate>, SamplingError> {
     if overrides.len() > primitives.len() {
         return Err(SamplingError::TooManyOverrides {
             overrides: overrides.len(),
@@ -390,7 +460,7 @@ pub fn generate_all(
     }
     let mut all = Vec::new();
     for (index, (primitive, p)) in primitives.iter().zip(&params).enumerate() {
-        all.extend(generate(primitive, index, p));
+        all.extend(generate_with(primitive, index, p, conventions));
     }
     Ok(all)
 }
@@ -425,7 +495,7 @@ mod tests {
     }
 
     fn kinds(shape: PrimitiveShape, density: Density) -> Vec<Kind> {
-        generate_local(&shape, &SamplingParams::automatic(&shape, density)).iter().map(|l| l.kind).collect()
+        generate_local(&shape, &SamplingParams::automatic(&shape, density), Conventions::Paper).iter().map(|l| l.kind).collect()
     }
 
     fn n_of(ks: &[Kind], k: Kind) -> usize {
@@ -564,7 +634,7 @@ mod tests {
             for density in Density::ALL {
                 for pose in [Pose::identity(), tilted()] {
                     let params = SamplingParams::automatic(&shape, density);
-                    let local = generate_local(&shape, &params);
+                    let local = generate_local(&shape, &params, Conventions::Paper);
                     let cands = generate(&prim(shape, pose), 7, &params);
                     assert!(!cands.is_empty());
                     assert_eq!(local.len(), cands.len());
@@ -670,6 +740,123 @@ mod tests {
                 if c.preshape == Preshape::Spherical {
                     let angle = c.thumb.angle(&d.thumb);
                     assert!((angle - deg(120.0)).abs() > 1e-6, "120-degree copy {c:?} {d:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn graspit_conventions_keep_counts_and_leave_paper_unchanged() {
+        for shape in test_shapes() {
+            for density in Density::ALL {
+                for pose in [Pose::identity(), tilted()] {
+                    let params = SamplingParams::automatic(&shape, density);
+                    let pr = prim(shape, pose);
+                    let paper = generate(&pr, 2, &params);
+                    assert_eq!(generate_with(&pr, 2, &params, Conventions::Paper), paper);
+                    let graspit = generate_with(&pr, 2, &params, Conventions::Graspit);
+                    assert_eq!(graspit.len(), paper.len(), "{shape:?} {density:?}");
+                    check_distinct(&graspit);
+                    for (g, p) in graspit.iter().zip(&paper) {
+                        // Same preshape and approach, candidate by candidate.
+                        assert_eq!((g.primitive, g.preshape), (p.primitive, p.preshape));
+                        assert!((g.approach.into_inner() - p.approach.into_inner()).norm() < EPS);
+                        assert!(g.approach.dot(&g.thumb).abs() < EPS);
+                    }
+                }
+            }
+        }
+        let mug = [prim(cyl(0.05, 0.1), Pose::identity()), prim(cyl(0.025, 0.018), tilted())];
+        let g = generate_all_with(&mug, Density::Default, &[], Conventions::Graspit).unwrap();
+        assert_eq!(g.len(), 72);
+        assert_eq!(generate_all_with(&mug, Density::Default, &[], Conventions::Paper).unwrap(), generate_all(&mug, Density::Default, &[]).unwrap());
+    }
+
+    #[test]
+    fn graspit_box_starts_further_out_with_graspit_thumbs() {
+        // The table of the module docs: approach along axis k with sign s gives these thumbs.
+        let table = |k: usize, s: f64| -> [(usize, Vec3); 2] {
+            match k {
+                0 => [(2, s * Vec3::z()), (1, -Vec3::y())],
+                1 => [(2, -s * Vec3::z()), (0, -Vec3::x())],
+                _ => [(1, s * Vec3::y()), (0, -Vec3::x())],
+            }
+        };
+        let boxes = [[0.05, 0.08, 0.12], [0.3, 0.04, 0.16], [0.3556, 0.1016, 0.0401], [0.25, 0.3, 0.02]];
+        for size in boxes {
+            let shape = PrimitiveShape::Box { size };
+            for flips in [1, 2] {
+                let params = SamplingParams::new(3, 8, 4, flips);
+                for pose in [Pose::identity(), tilted()] {
+                    let cands = generate_with(&prim(shape, pose), 0, &params, Conventions::Graspit);
+                    assert_eq!(cands.len(), generate(&prim(shape, pose), 0, &params).len());
+                    // Group by start position: the thumbs at each start are the table's.
+                    let mut seen = 0;
+                    for c in &cands {
+                        let p = pose.inverse_transform_point(&c.position);
+                        let a = pose.inverse_transform_vector(&c.approach.into_inner());
+                        let k = (0..3).find(|&i| (a[i].abs() - 1.0).abs() < EPS).expect("face normal");
+                        let s = a[k].signum();
+                        // The -s k face is at -s w/2; the start is 80 mm + w/2 beyond it.
+                        assert!((p[k] + s * (size[k] + START_DISTANCE)).abs() < EPS, "{size:?} {c:?}");
+                        let mut want: Vec<Vec3> = Vec::new();
+                        for (t, d) in table(k, s) {
+                            if size[t] <= BOX_THUMB_MAX_SPAN {
+                                want.push(d);
+                                if flips == 2 {
+                                    want.push(-d);
+                                }
+                            }
+                        }
+                        let here: Vec<Vec3> = cands
+                            .iter()
+                            .filter(|d| (d.position - c.position).norm() < EPS && d.approach.dot(&c.approach) > 1.0 - EPS)
+                            .map(|d| pose.inverse_transform_vector(&d.thumb.into_inner()))
+                            .collect();
+                        assert_eq!(here.len(), want.len(), "{size:?} {c:?}");
+                        for w in &want {
+                            assert!(here.iter().any(|h| (h - w).norm() < EPS), "{size:?} {k} {s} {w:?}");
+                        }
+                        seen += 1;
+                    }
+                    assert_eq!(seen, cands.len());
+                }
+            }
+        }
+        // The P51's fuselage: 100.05 mm from its 40.1 mm-deep face.
+        let f = PrimitiveShape::Box { size: [0.3556, 0.1016, 0.0401] };
+        let c = generate_with(&prim(f, Pose::identity()), 0, &SamplingParams::new(1, 8, 4, 1), Conventions::Graspit);
+        let top = c.iter().find(|c| (c.approach.into_inner() + Vec3::z()).norm() < EPS).unwrap();
+        assert!((top.position.z - (0.0401 / 2.0 + 0.10005)).abs() < EPS);
+    }
+
+    #[test]
+    fn graspit_cylinder_side_axial_thumb_is_minus_axis() {
+        for shape in [cyl(0.05, 0.1), cyl(0.025, 0.018)] {
+            for flips in [1, 2] {
+                let params = SamplingParams::new(3, 8, 4, flips);
+                let c = generate_with(&prim(shape, tilted()), 0, &params, Conventions::Graspit);
+                let paper = generate(&prim(shape, tilted()), 0, &params);
+                let axis = tilted().rotation * Vec3::z();
+                for (g, p) in c.iter().zip(&paper) {
+                    // Everything but the axial thumb's sign (flips 1) or order (flips 2) is paper's.
+                    assert!((g.position - p.position).norm() < EPS);
+                    let axial = g.thumb.dot(&axis).abs() > 1.0 - EPS;
+                    if axial && g.preshape == Preshape::Cylindrical {
+                        assert!((g.thumb.into_inner() + p.thumb.into_inner()).norm() < EPS);
+                    } else {
+                        assert!((g.thumb.into_inner() - p.thumb.into_inner()).norm() < EPS);
+                    }
+                }
+                // With one 180-degree rotation, no side grasp has its thumb along +axis.
+                let plus = c.iter().filter(|g| g.preshape == Preshape::Cylindrical && g.thumb.dot(&axis) > 1.0 - EPS).count();
+                let minus = c.iter().filter(|g| g.preshape == Preshape::Cylindrical && g.thumb.dot(&axis) < -1.0 + EPS).count();
+                assert_eq!(plus, if flips == 1 { 0 } else { minus });
+                assert!(minus > 0);
+                // The wrapping thumb is approach x axis.
+                for g in c.iter().filter(|g| g.preshape == Preshape::Cylindrical && g.thumb.dot(&axis).abs() < EPS) {
+                    let w = g.approach.cross(&axis);
+                    assert!((g.thumb.into_inner() - w).norm() < EPS || (flips == 2 && (g.thumb.into_inner() + w).norm() < EPS));
                 }
             }
         }
