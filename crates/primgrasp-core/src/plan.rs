@@ -14,10 +14,11 @@ use crate::collision::BodyKind;
 use crate::hand::{HandModel, LinkId};
 use crate::material::{FrictionTable, UnknownMaterialPair};
 use crate::object::GraspObject;
-use crate::primitives::rules::{generate_all, START_DISTANCE};
+use crate::primitives::rules::{generate_all_with, START_DISTANCE};
+use crate::primitives::Conventions;
 use crate::primitives::sampling::{Density, SamplingError, SamplingParams};
 use crate::primitives::Candidate;
-use crate::quality::{QualityMeasure, WrenchParams};
+use crate::quality::{QualityMeasure, TangentRule, WrenchParams};
 use crate::simulate::{Outcome, SimSettings, TrialContext, TrialResult};
 use crate::workcell::Workcell;
 
@@ -46,6 +47,9 @@ impl Scene {
 pub struct PlanOptions {
     /// Sampling density for the automatic sampling parameters.
     pub density: Density,
+    /// The candidate generator's conventions (default: the paper's); GraspIt's also orient the
+    /// friction pyramids as GraspIt does ([`TangentRule::Graspit`]).
+    pub conventions: Conventions,
     /// Per-primitive sampling parameters replacing the automatic ones (same length as the
     /// primitives, or empty).
     pub sampling_overrides: Vec<Option<SamplingParams>>,
@@ -64,6 +68,7 @@ impl Default for PlanOptions {
     fn default() -> Self {
         Self {
             density: Density::Default,
+            conventions: Conventions::Paper,
             sampling_overrides: Vec::new(),
             threads: 0,
             friction_edges: 8,
@@ -139,7 +144,7 @@ pub fn candidates(scene: &Scene, options: &PlanOptions) -> Result<Vec<Candidate>
         )));
     }
     let overrides = if options.sampling_overrides.is_empty() { vec![None; n] } else { options.sampling_overrides.clone() };
-    let mut out = generate_all(&scene.object.primitives, options.density, &overrides)?;
+    let mut out = generate_all_with(&scene.object.primitives, options.density, &overrides, options.conventions)?;
     // A hand whose profile asks for another start distance starts that far from the surface,
     // on the same approach line.
     if let Some(standoff) = scene.hand.standoff {
@@ -205,7 +210,12 @@ pub fn plan_cancellable(
         &scene.hand,
         &world,
         &friction,
-        WrenchParams::new(scene.object.cog, scene.object.max_radius).with_edges(options.friction_edges),
+        WrenchParams::new(scene.object.cog, scene.object.max_radius).with_edges(options.friction_edges).with_tangents(
+            match options.conventions {
+                Conventions::Paper => TangentRule::Basis,
+                Conventions::Graspit => TangentRule::Graspit,
+            },
+        ),
         options.measure,
         sim,
         if scene.workcell.arm.is_some() { Some(&reach) } else { None },

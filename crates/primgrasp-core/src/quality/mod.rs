@@ -32,8 +32,8 @@ pub use full_hull::{epsilon_full_hull, epsilon_full_hull_with};
 pub use linf::{epsilon_linf, MinkowskiSum};
 pub use volume::{hull_volume, hull_volume_with};
 pub use wrench::{
-    contact_wrenches, contact_wrenches_with_tangent, grasp_wrenches, tangent_basis, ContactPoint,
-    Wrench, WrenchParams,
+    contact_wrenches, contact_wrenches_with_tangent, grasp_wrenches, graspit_tangent, tangent_basis,
+    ContactPoint, TangentRule, Wrench, WrenchParams,
 };
 
 /// A scalar grasp quality measure; larger is better, 0 means no force closure.

@@ -63,7 +63,9 @@
 //! be continuous and rotation-equivariant on the whole sphere of normals, so rotating a grasp
 //! rotates each pyramid about its normal by some angle and can change the (linearised) quality
 //! slightly. [`contact_wrenches_with_tangent`] takes an explicit tangent when the caller owns a
-//! contact frame (and wants exact frame-independence).
+//! contact frame (and wants exact frame-independence). [`WrenchParams::tangents`] chooses the
+//! rule: [`TangentRule::Basis`] ([`tangent_basis`], the default) or [`TangentRule::Graspit`]
+//! ([`graspit_tangent`], GraspIt!'s, used by the planner under GraspIt conventions).
 
 use nalgebra::{Point3, Vector3, Vector6};
 
@@ -106,6 +108,19 @@ pub struct WrenchParams {
     /// units as the points: the largest torque about the normal per unit normal force), or
     /// `None` (the default) for point contacts with friction. See the module documentation.
     pub soft_finger: Option<f64>,
+    /// How the first pyramid edge of each contact is chosen from its normal (default
+    /// [`TangentRule::Basis`]).
+    pub tangents: TangentRule,
+}
+
+/// How [`contact_wrenches`] orients each friction pyramid about its normal.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum TangentRule {
+    /// [`tangent_basis`]: the coordinate axis least aligned with the normal, projected.
+    #[default]
+    Basis,
+    /// [`graspit_tangent`]: GraspIt!'s `unit(n x e_x)` (or `unit(n x e_z)`).
+    Graspit,
 }
 
 impl WrenchParams {
@@ -128,6 +143,7 @@ impl WrenchParams {
             max_radius,
             edges: Self::DEFAULT_EDGES,
             soft_finger: None,
+            tangents: TangentRule::Basis,
         }
     }
 
@@ -146,6 +162,12 @@ impl WrenchParams {
     /// The same parameters with a different number of pyramid edges.
     pub fn with_edges(mut self, edges: usize) -> Self {
         self.edges = edges;
+        self
+    }
+
+    /// The same parameters with another rule for the pyramids' orientation.
+    pub fn with_tangents(mut self, tangents: TangentRule) -> Self {
+        self.tangents = tangents;
         self
     }
 
@@ -192,8 +214,20 @@ pub fn tangent_basis(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
     (t1, t2)
 }
 
+/// GraspIt!'s first pyramid edge for the unit inward normal `n` (in the object's frame):
+/// `unit(n x e_x)`, or `unit(n x e_z)` when `n` is parallel to `e_x`; the second tangent is
+/// `n x t1` as for [`tangent_basis`].
+pub fn graspit_tangent(n: &Vector3<f64>) -> Vector3<f64> {
+    let t = n.cross(&Vector3::x());
+    if t.norm() > 1e-9 * n.norm() {
+        t.normalize()
+    } else {
+        n.cross(&Vector3::z()).normalize()
+    }
+}
+
 /// Appends the pyramid-edge wrenches of one contact to `out`, with the deterministic tangent
-/// basis of [`tangent_basis`].
+/// of [`WrenchParams::tangents`] ([`tangent_basis`] by default, or [`graspit_tangent`]).
 ///
 /// For `mu > 0` this appends `m = max(p.edges, 3)` wrenches
 /// `w_k = (f_k, (x - c) x f_k / r_max)` with `f_k = n + mu (cos(2 pi k/m) t1 + sin(2 pi k/m) t2)`
@@ -205,7 +239,10 @@ pub fn contact_wrenches(c: &ContactPoint, p: &WrenchParams, out: &mut Vec<Wrench
     let Some(n) = unit_normal(&c.normal) else {
         return;
     };
-    let (t1, _) = tangent_basis(&n);
+    let t1 = match p.tangents {
+        TangentRule::Basis => tangent_basis(&n).0,
+        TangentRule::Graspit => graspit_tangent(&n),
+    };
     push_pyramid(c, &n, &t1, p, out);
 }
 
@@ -286,6 +323,30 @@ fn push_pyramid(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn graspit_tangent_follows_its_rule() {
+        // n = +z: t1 = z x x = y. n = -y: t1 = -y x x = z. n = +-x: t1 = x x z = -y (or y).
+        let cases = [
+            (Vector3::z(), Vector3::y()),
+            (-Vector3::y(), Vector3::z()),
+            (Vector3::x(), -Vector3::y()),
+            (-Vector3::x(), Vector3::y()),
+        ];
+        for (n, t1) in cases {
+            assert!((graspit_tangent(&n) - t1).norm() < 1e-15, "{n:?}");
+        }
+        let n = Vector3::new(1.0, 2.0, -3.0).normalize();
+        let t = graspit_tangent(&n);
+        assert!(t.dot(&n).abs() < 1e-15 && (t.norm() - 1.0).abs() < 1e-15 && t.x.abs() < 1e-15);
+        // The rule reaches the wrenches: the first edge is n + mu t1.
+        let c = ContactPoint::new(Point3::origin(), n, 0.5);
+        let p = WrenchParams::default().with_tangents(TangentRule::Graspit);
+        let mut w = Vec::new();
+        contact_wrenches(&c, &p, &mut w);
+        let f = n + 0.5 * t;
+        assert!((w[0].fixed_rows::<3>(0) - f).norm() < 1e-15);
+    }
 
     #[test]
     fn tangent_basis_is_orthonormal_right_handed() {
