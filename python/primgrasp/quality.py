@@ -69,6 +69,7 @@ __all__ = [
     "MAX_WRENCHES",
     "MEASURES",
     "Measure",
+    "default_tangents",
     "epsilon",
     "epsilon_linf",
     "grasp_quality",
@@ -177,15 +178,38 @@ def grasp_wrenches(
     edges: int = 8,
     *,
     soft_finger: float | None = None,
+    tangents: ArrayLike | None = None,
 ) -> np.ndarray:
     """The contact wrenches of contacts at ``points`` (n, 3) [m] with inward unit ``normals``
     (n, 3) and ``friction`` (n,) or a scalar; torques about ``center`` (3,) [m] divided by
     ``max_radius`` [m]. Returns (n * edges, 6): contact by contact, ``edges`` pyramid edges
     each (``2 * edges`` with ``soft_finger``, the torsional friction coefficient in metres); a
-    frictionless contact gives its single normal wrench."""
-    return _core.quality_grasp_wrenches(
-        *_contact_args(points, normals, friction, center, max_radius, edges, soft_finger)
-    )
+    frictionless contact gives its single normal wrench.
+
+    ``tangents`` (n, 3), optional: each contact's first pyramid edge direction (normalised;
+    each must be perpendicular to its normal within 1e-6); by default the core's tangent basis
+    orients the pyramids."""
+    args = _contact_args(points, normals, friction, center, max_radius, edges, soft_finger)
+    if tangents is None:
+        return _core.quality_grasp_wrenches(*args)
+    t = _real(tangents, "tangents")
+    if t.ndim == 1 and t.shape == (3,):
+        t = t.reshape(1, 3)
+    if t.shape != args[0].shape:
+        raise ValueError(f"tangents: expected shape {args[0].shape} like points, got {t.shape}")
+    return _core.quality_grasp_wrenches(*args, np.ascontiguousarray(t))
+
+
+def default_tangents(normals: ArrayLike) -> np.ndarray:
+    """The first pyramid edge direction (n, 3) the core uses by default for each of the inward
+    ``normals`` (n, 3): passing it as ``tangents`` to :func:`grasp_wrenches` gives exactly the
+    default wrenches."""
+    n = _real(normals, "normals")
+    if n.ndim == 1 and n.shape == (3,):
+        n = n.reshape(1, 3)
+    if n.ndim != 2 or n.shape[1] != 3:
+        raise ValueError(f"normals: expected shape (n, 3), got {n.shape}")
+    return _core.quality_default_tangents(n)
 
 
 def epsilon(wrenches: ArrayLike) -> float:

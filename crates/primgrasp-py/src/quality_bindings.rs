@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 
 use primgrasp_core::nalgebra::{Point3, Vector3};
 use primgrasp_core::quality::{
-    epsilon_l1, epsilon_support, grasp_wrenches, hull_volume, is_force_closure, ContactPoint,
+    contact_wrenches_with_tangent, epsilon_l1, tangent_basis, epsilon_support, grasp_wrenches, hull_volume, is_force_closure, ContactPoint,
     EpsilonResult, MinkowskiSum, QualityMeasure, Tolerances, Wrench, WrenchParams,
 };
 
@@ -78,6 +78,21 @@ fn rows3(a: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<Vector3<f64>
     Ok(v)
 }
 
+/// `normals[i]` made unit (through its largest component when too large or small to square).
+fn unit_normal_of(v: &Vector3<f64>, i: usize) -> PyResult<Vector3<f64>> {
+    let (mut unit, mut len) = (*v, v.norm());
+    if !(len.is_finite() && len > 1e-150) {
+        // Too large or small to square: divided by the largest component first.
+        let big = v.amax();
+        if big == 0.0 {
+            return Err(value_error(format!("normals[{i}]: must be non-zero")));
+        }
+        unit = v / big;
+        len = unit.norm();
+    }
+    Ok(unit / len)
+}
+
 fn contacts_from(
     points: &PyReadonlyArray2<'_, f64>,
     normals: &PyReadonlyArray2<'_, f64>,
@@ -96,23 +111,14 @@ fn contacts_from(
     }
     let mut out = Vec::with_capacity(p.len());
     for i in 0..p.len() {
-        let (mut unit, mut len) = (n[i], n[i].norm());
-        if !(len.is_finite() && len > 1e-150) {
-            // Too large or small to square: divided by the largest component first.
-            let big = n[i].amax();
-            if big == 0.0 {
-                return Err(value_error(format!("normals[{i}]: must be non-zero")));
-            }
-            unit = n[i] / big;
-            len = unit.norm();
-        }
+        let unit = unit_normal_of(&n[i], i)?;
         if !(mu[i].is_finite() && mu[i] >= 0.0) {
             return Err(value_error(format!(
                 "friction[{i}]: must be finite and >= 0, got {}",
                 mu[i]
             )));
         }
-        out.push(ContactPoint::new(Point3::from(p[i]), unit / len, mu[i]));
+        out.push(ContactPoint::new(Point3::from(p[i]), unit, mu[i]));
     }
     Ok(out)
 }
@@ -176,11 +182,66 @@ fn wrench_array<'py>(py: Python<'py>, w: &[Wrench]) -> PyResult<Bound<'py, PyArr
         .map_err(|e| value_error(e.to_string()))
 }
 
+/// The unit first-edge directions `tangents` (n, 3) of `contacts`: finite, non-zero and, once
+/// normalised, perpendicular to each unit normal within 1e-6.
+fn tangents_from(a: &PyReadonlyArray2<'_, f64>, contacts: &[ContactPoint]) -> PyResult<Vec<Vector3<f64>>> {
+    let t = rows3(a, "tangents")?;
+    if t.len() != contacts.len() {
+        return Err(value_error(format!(
+            "tangents: expected shape ({}, 3) like points, got {:?}",
+            contacts.len(),
+            a.as_array().shape()
+        )));
+    }
+    t.iter()
+        .zip(contacts)
+        .enumerate()
+        .map(|(i, (t, c))| {
+            let big = t.amax();
+            let unit = if (t.norm() - 1.0).abs() <= 1e-14 {
+                *t // already unit: kept as given (the core's own tangents reproduce exactly)
+            } else if big > 0.0 {
+                (t / big).normalize()
+            } else {
+                Vector3::zeros()
+            };
+            if big == 0.0 || !unit.iter().all(|x| x.is_finite()) {
+                return Err(value_error(format!("tangents[{i}]: must be non-zero")));
+            }
+            let dot = unit.dot(&c.normal);
+            if dot.abs() > 1e-6 {
+                return Err(value_error(format!(
+                    "tangents[{i}]: must be perpendicular to normals[{i}] (unit dot product {dot:.3e}, at most 1e-6)"
+                )));
+            }
+            Ok(unit)
+        })
+        .collect()
+}
+
+/// The core's default first pyramid edge (`tangent_basis`) for each of `normals` (n, 3),
+/// normalised as the contacts are: (n, 3).
+#[pyfunction]
+fn quality_default_tangents<'py>(
+    py: Python<'py>,
+    normals: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = rows3(&normals, "normals")?;
+    let flat = n
+        .iter()
+        .enumerate()
+        .map(|(i, v)| Ok(tangent_basis(&unit_normal_of(v, i)?).0))
+        .collect::<PyResult<Vec<_>>>()?;
+    let flat: Vec<f64> = flat.iter().flat_map(|t| [t.x, t.y, t.z]).collect();
+    numpy::PyArray1::from_vec(py, flat).reshape([n.len(), 3]).map_err(|e| value_error(e.to_string()))
+}
+
 /// Contact wrenches (k, 6) of contacts at `points` (n, 3) with inward `normals` (n, 3) and
 /// `friction` (n,), torques about `center` (3,) divided by `max_radius`; `soft_finger` is the
-/// torsional friction coefficient (length) or None for point contacts.
+/// torsional friction coefficient (length) or None for point contacts; `tangents` (n, 3) or
+/// None: each contact's first pyramid edge direction (default: the core's tangent basis).
 #[pyfunction]
-#[pyo3(signature = (points, normals, friction, center, max_radius, edges=8, soft_finger=None))]
+#[pyo3(signature = (points, normals, friction, center, max_radius, edges=8, soft_finger=None, tangents=None))]
 #[allow(clippy::too_many_arguments)]
 fn quality_grasp_wrenches<'py>(
     py: Python<'py>,
@@ -191,11 +252,20 @@ fn quality_grasp_wrenches<'py>(
     max_radius: f64,
     edges: usize,
     soft_finger: Option<f64>,
+    tangents: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let contacts = contacts_from(&points, &normals, &friction)?;
     let params = params_from(center, max_radius, edges, soft_finger)?;
     check_wrench_count(&contacts, &params)?;
-    wrench_array(py, &grasp_wrenches(&contacts, &params))
+    let Some(tangents) = tangents else {
+        return wrench_array(py, &grasp_wrenches(&contacts, &params));
+    };
+    let tangents = tangents_from(&tangents, &contacts)?;
+    let mut out = Vec::new();
+    for (c, t) in contacts.iter().zip(&tangents) {
+        contact_wrenches_with_tangent(c, t, &params, &mut out);
+    }
+    wrench_array(py, &out)
 }
 
 /// Exact L1 epsilon of a wrench set (n, 6): (epsilon, weakest direction, separating direction,
@@ -288,6 +358,7 @@ fn quality_evaluate(
 /// Adds the quality functions to the `_core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(quality_grasp_wrenches, m)?)?;
+    m.add_function(wrap_pyfunction!(quality_default_tangents, m)?)?;
     m.add_function(wrap_pyfunction!(quality_epsilon, m)?)?;
     m.add_function(wrap_pyfunction!(quality_is_force_closure, m)?)?;
     m.add_function(wrap_pyfunction!(quality_volume, m)?)?;

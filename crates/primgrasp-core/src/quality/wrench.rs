@@ -251,7 +251,9 @@ pub fn contact_wrenches(c: &ContactPoint, p: &WrenchParams, out: &mut Vec<Wrench
 /// parallel to the normal the deterministic [`tangent_basis`] is used instead).
 ///
 /// With a tangent carried along by a rigid motion, the wrench set of a moved grasp is exactly
-/// the rotated wrench set of the original grasp.
+/// the rotated wrench set of the original grasp. A tangent that is already unit and
+/// perpendicular to the unit normal (within 1e-14) is used as it is, so passing
+/// [`tangent_basis`]'s `t1` gives exactly the wrenches of [`contact_wrenches`].
 pub fn contact_wrenches_with_tangent(
     c: &ContactPoint,
     t1: &Vector3<f64>,
@@ -261,6 +263,10 @@ pub fn contact_wrenches_with_tangent(
     let Some(n) = unit_normal(&c.normal) else {
         return;
     };
+    if (t1.norm() - 1.0).abs() <= 1e-14 && n.dot(t1).abs() <= 1e-14 {
+        push_pyramid(c, &n, t1, p, out);
+        return;
+    }
     let t = t1 - n * n.dot(t1);
     let t1 = match t.try_normalize(1e-9 * t1.norm().max(f64::MIN_POSITIVE)) {
         Some(t) if t.iter().all(|x| x.is_finite()) => t,
