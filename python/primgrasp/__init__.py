@@ -22,6 +22,7 @@ from primgrasp.results import (
     load_results,
 )
 from primgrasp.scene import (
+    CONVENTIONS,
     GraspObject,
     Primitive,
     Sampling,
@@ -35,6 +36,7 @@ from primgrasp.scene import (
 
 __all__ = [
     "BUILTIN_HANDS",
+    "CONVENTIONS",
     "SCHEMA_VERSION",
     "CandidateResult",
     "Contact",

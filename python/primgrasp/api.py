@@ -23,7 +23,7 @@ from primgrasp.excerpt import excerpt
 from primgrasp.hands import Hand, load_hand
 from primgrasp.quality import MEASURES, Measure
 from primgrasp.results import PlanResult, from_core
-from primgrasp.scene import Primitive, Scene, SceneError, object_arrays
+from primgrasp.scene import CONVENTIONS, Primitive, Scene, SceneError, object_arrays
 from primgrasp.typed import DENSITIES, MAX_FRICTION_EDGES, MAX_THREADS, Density
 
 ProgressCallback = Callable[[int, int], None]
@@ -141,6 +141,7 @@ def plan(
     scene: Scene,
     *,
     density: Density | None = None,
+    conventions: str | None = None,
     threads: int = 0,
     friction_edges: int | None = None,
     quality: Measure = "epsilon_l1",
@@ -153,6 +154,8 @@ def plan(
         scene: the object, hand, hand materials and friction table (``load_scene``,
             ``example_scene``).
         density: ``coarse``, ``default`` or ``fine`` sampling; defaults to the scene's.
+        conventions: the candidate generator's, ``paper`` or ``graspit`` (GraspIt!'s exact
+            candidates, and its friction pyramid orientation); defaults to the scene's.
         threads: worker threads; 0 uses one per core. Results do not depend on it.
         friction_edges: edges of each contact's friction pyramid; defaults to the scene's (8).
         quality: the measure grasps are ranked by (``primgrasp.quality.MEASURES``): the paper's
@@ -168,6 +171,7 @@ def plan(
     dens = density or scene.density
     if dens not in DENSITIES:
         raise SceneError(f"density: expected one of {', '.join(DENSITIES)}, got {excerpt(dens)}")
+    conv = _conventions(scene, conventions)
     threads = _count(threads, "threads")
     if threads > MAX_THREADS:
         raise SceneError(f"threads: expected 0 (one per core) to {MAX_THREADS}, got {threads}")
@@ -194,6 +198,7 @@ def plan(
             o.mass,
             list(o.cog),
             density=dens,
+            conventions=conv,
             overrides=overrides if any(x is not None for x in overrides) else [],
             threads=threads,
             friction_edges=edges,
@@ -232,6 +237,7 @@ def plan(
     torque_scale = float(np.linalg.norm(v - np.asarray(o.cog), axis=1).max())
     planner = {
         "density": dens,
+        "conventions": conv,
         "friction_edges": edges,
         "quality": quality,
         "torque_scale": torque_scale,
@@ -252,17 +258,32 @@ def _warn_preshape_fallbacks(hand: Hand, candidates: list[dict[str, Any]]) -> No
             )
 
 
-def generate_candidates(scene: Scene, *, density: Density | None = None) -> list[dict[str, Any]]:
+def _conventions(scene: Scene, conventions: str | None) -> str:
+    """``conventions``, or the scene's when None, checked against the core's names."""
+    conv = scene.conventions if conventions is None else conventions
+    if not isinstance(conv, str) or conv not in CONVENTIONS:
+        raise SceneError(
+            f"conventions: expected one of {', '.join(CONVENTIONS)}, got {excerpt(conv)}"
+        )
+    return conv
+
+
+def generate_candidates(
+    scene: Scene, *, density: Density | None = None, conventions: str | None = None
+) -> list[dict[str, Any]]:
     """The grasp starting positions the rules generate for the scene's primitives (paper
     section 4), without testing them: each a dict with ``primitive``, ``preshape`` and ``start``
-    (``position`` m, unit ``approach``, unit ``thumb``)."""
+    (``position`` m, unit ``approach``, unit ``thumb``). ``conventions`` (``paper`` or
+    ``graspit``) defaults to the scene's."""
     prims = scene.object.primitives
+    conv = _conventions(scene, conventions)
     try:
         overrides = [_sampling_arg(p, i) for i, p in enumerate(prims)]
         return _core.generate_candidates(
             [_primitive_arg(p) for p in prims],
             density=density or scene.density,
             overrides=overrides if any(x is not None for x in overrides) else [],
+            conventions=conv,
         )
     except ValueError as e:
         raise _core_error(scene, e) from e

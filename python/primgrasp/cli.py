@@ -30,7 +30,7 @@ from primgrasp.excerpt import excerpt
 from primgrasp.hands import BUILTIN_HANDS, Hand, HandError, load_hand
 from primgrasp.quality import MEASURES
 from primgrasp.results import PlanResult, ResultsError
-from primgrasp.scene import Scene, SceneError, example_scene, load_scene
+from primgrasp.scene import CONVENTIONS, Scene, SceneError, example_scene, load_scene
 from primgrasp.typed import DENSITIES
 
 app = typer.Typer(
@@ -161,6 +161,13 @@ def grasps_table(result: PlanResult, top: int) -> Table:
     return t
 
 
+def _check_conventions(conventions: str | None) -> None:
+    if conventions is not None and conventions not in CONVENTIONS:
+        raise _fail(
+            f"--conventions: expected one of {', '.join(CONVENTIONS)}, got {excerpt(conventions)}"
+        )
+
+
 @app.command()
 def plan(
     scene_file: Annotated[
@@ -171,6 +178,12 @@ def plan(
         typer.Option(help=f"Built-in example: {', '.join(EXAMPLES)}.", show_default=False),
     ] = None,
     density: Annotated[str | None, typer.Option(help="coarse, default or fine.")] = None,
+    conventions: Annotated[
+        str | None,
+        typer.Option(
+            help=f"Candidate conventions: {', '.join(CONVENTIONS)} (default: the scene's)."
+        ),
+    ] = None,
     threads: Annotated[int, typer.Option(help="Worker threads (0: one per core).")] = 0,
     quality: Annotated[
         str, typer.Option(help=f"Quality measure: {', '.join(MEASURES)}.")
@@ -198,6 +211,7 @@ def plan(
     """Plan grasps of an object: generate candidates, test each, rank by epsilon quality."""
     if density is not None and density not in DENSITIES:
         raise _fail(f"--density: expected one of {', '.join(DENSITIES)}, got {excerpt(density)}")
+    _check_conventions(conventions)
     if threads < 0:
         raise _fail(f"--threads: must be >= 0, got {threads}")
     if quality not in MEASURES:
@@ -234,6 +248,7 @@ def plan(
             result = run_plan(
                 scene,
                 density=density,
+                conventions=conventions,
                 threads=threads,
                 quality=quality,
                 progress=progress,
@@ -264,13 +279,20 @@ def candidates(
         str | None, typer.Option(help="Built-in example.", show_default=False)
     ] = None,
     density: Annotated[str | None, typer.Option(help="coarse, default or fine.")] = None,
+    conventions: Annotated[
+        str | None,
+        typer.Option(
+            help=f"Candidate conventions: {', '.join(CONVENTIONS)} (default: the scene's)."
+        ),
+    ] = None,
 ) -> None:
     """List the grasp starting positions the rules generate (paper section 4), untested."""
     if density is not None and density not in DENSITIES:
         raise _fail(f"--density: expected one of {', '.join(DENSITIES)}, got {excerpt(density)}")
+    _check_conventions(conventions)
     scene = _scene(scene_file, example)
     try:
-        cands = generate_candidates(scene, density=density)
+        cands = generate_candidates(scene, density=density, conventions=conventions)
     except ValueError as e:
         raise _fail(str(e)) from e
     t = Table(title=f"{len(cands)} candidates")

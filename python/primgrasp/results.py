@@ -20,6 +20,7 @@ from typing import Any
 
 from primgrasp.excerpt import clip, excerpt
 from primgrasp.quality import MEASURES
+from primgrasp.scene import CONVENTIONS
 from primgrasp.typed import MAX_FRICTION_EDGES, OUTCOMES
 
 SCHEMA_VERSION = 1
@@ -386,6 +387,12 @@ class _Check:
                     "scene.planner.friction_edges",
                     f"expected an integer 3 to {MAX_FRICTION_EDGES}, got {excerpt(e)}",
                 )
+        conv = planner.get("conventions")
+        if conv is not None and (not isinstance(conv, str) or conv not in CONVENTIONS):
+            raise self.fail(
+                "scene.planner.conventions",
+                f"expected one of {', '.join(CONVENTIONS)}, got {excerpt(conv)}",
+            )
         for where, m in (
             ("scene.quality", scene.get("quality")),
             ("scene.planner.quality", planner.get("quality")),

@@ -25,6 +25,7 @@ import numpy as np
 import trimesh
 import yaml
 
+from primgrasp import _core
 from primgrasp.excerpt import clip, excerpt
 from primgrasp.hands import BUILTIN_HANDS, Hand, HandError, load_hand
 from primgrasp.meshcheck import MeshFileError, check_mesh_file
@@ -135,6 +136,10 @@ class GraspObject:
     mesh_scale: float = 1.0
 
 
+# The candidate generator's conventions, as the core names them (the first is the default).
+CONVENTIONS: tuple[str, ...] = tuple(_core.CONVENTIONS)
+
+
 @dataclass(frozen=True)
 class Scene:
     """Everything a plan reads: object, hand link materials, extra friction pairs, and the
@@ -143,7 +148,8 @@ class Scene:
     ``hand`` is the hand model (``primgrasp.hands.load_hand``; a built-in name is loaded);
     ``hand_materials`` maps one of its link names or ``"*"`` (every link) to a material (empty:
     the hand's own); ``friction`` adds or overrides (material, material, mu) pairs of the
-    default table.
+    default table. ``conventions`` is the candidate generator's: ``paper`` (default) or
+    ``graspit`` (GraspIt!'s exact candidates and friction pyramids, docs/generation.md).
     """
 
     object: GraspObject
@@ -154,6 +160,7 @@ class Scene:
     friction_edges: int = 8
     source: str = "<memory>"
     workcell: Workcell = field(default_factory=Workcell)
+    conventions: str = "paper"
 
     def __post_init__(self) -> None:
         if isinstance(self.hand, str):
@@ -592,11 +599,17 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
         pairs.append((a, b, mu_v))
 
     p = r.mapping(_or_default(top, "planner", {}), "planner")
-    r.unknown_keys(p, ("density", "friction_edges"), "planner")
+    r.unknown_keys(p, ("density", "conventions", "friction_edges"), "planner")
     density = p.get("density", "default")
     if density not in DENSITIES:
         raise r.fail(
             "planner.density", f"expected one of {', '.join(DENSITIES)}, got {excerpt(density)}"
+        )
+    conventions = p.get("conventions", CONVENTIONS[0])
+    if not isinstance(conventions, str) or conventions not in CONVENTIONS:
+        raise r.fail(
+            "planner.conventions",
+            f"expected one of {', '.join(CONVENTIONS)}, got {excerpt(conventions)}",
         )
     edges = r.integer(p.get("friction_edges", 8), "planner.friction_edges")
     if not 3 <= edges <= MAX_FRICTION_EDGES:
@@ -604,7 +617,7 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
     workcell = parse_workcell(r, dict(top), dict(o), base)
     _check_materials(r, material, mats, pairs, workcell)
     warn_overlaps(source, mesh, workcell)
-    return Scene(obj, hand, mats, tuple(pairs), density, edges, source, workcell)
+    return Scene(obj, hand, mats, tuple(pairs), density, edges, source, workcell, conventions)
 
 
 def _read_hand(r: _Reader, h: Mapping[str, Any], base: Path) -> tuple[Hand, dict[str, str]]:

@@ -22,7 +22,7 @@ use primgrasp_core::math::{pose_from_wxyz, pose_to_wxyz, Pose, Pt3, Vec3};
 use primgrasp_core::object::GraspObject;
 use primgrasp_core::plan::{self as core_plan, PlanOptions, PlanResult, Scene};
 use primgrasp_core::primitives::sampling::{Density, SamplingParams};
-use primgrasp_core::primitives::{Candidate, Primitive, PrimitiveShape};
+use primgrasp_core::primitives::{Candidate, Conventions, Primitive, PrimitiveShape};
 use primgrasp_core::simulate::GraspState;
 use primgrasp_core::workcell::{Obstacle, Workcell};
 
@@ -133,6 +133,10 @@ fn primitive_from_arg(i: usize, (kind, dims, position, wxyz): &PrimitiveArg) -> 
 
 fn density_from(name: &str) -> PyResult<Density> {
     Density::from_name(name).ok_or_else(|| value_error(format!("density: expected coarse, default or fine, got {name:?}")))
+}
+
+fn conventions_from(name: &str) -> PyResult<Conventions> {
+    Conventions::from_name(name).ok_or_else(|| value_error(format!("conventions: expected {}, got {name:?}", Conventions::NAMES.join(" or "))))
 }
 
 fn overrides_from(overrides: Vec<Option<SamplingArg>>) -> Vec<Option<SamplingParams>> {
@@ -496,7 +500,7 @@ fn vertices_from(a: &PyReadonlyArray2<f64>, what: &str) -> PyResult<Vec<Pt3>> {
 /// (each with its start, outcome, back-off steps and grasp), `ranking` (indices of the
 /// force-closure candidates, best first) and `summary`.
 #[pyfunction]
-#[pyo3(signature = (vertices, triangles, primitives, material, mass, cog, *, density="default", overrides=vec![], threads=0, friction_edges=8, link_materials=vec![], friction_pairs=vec![], object_pose=None, obstacles=vec![], arm=None, quality="epsilon_l1", progress=None, hand=None))]
+#[pyo3(signature = (vertices, triangles, primitives, material, mass, cog, *, density="default", conventions="paper", overrides=vec![], threads=0, friction_edges=8, link_materials=vec![], friction_pairs=vec![], object_pose=None, obstacles=vec![], arm=None, quality="epsilon_l1", progress=None, hand=None))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -507,6 +511,7 @@ fn plan<'py>(
     mass: f64,
     cog: [f64; 3],
     density: &str,
+    conventions: &str,
     overrides: Vec<Option<SamplingArg>>,
     threads: usize,
     friction_edges: usize,
@@ -520,6 +525,7 @@ fn plan<'py>(
     hand: Option<PyRef<'py, PyHand>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let measure = quality_bindings::measure_from(quality, "quality")?;
+    let conventions = conventions_from(conventions)?;
     let verts = vertices_from(&vertices, "vertices")?;
     let faces = triangles_from(&triangles, verts.len(), "triangles")?;
     let prims = primitives.iter().enumerate().map(|(i, p)| primitive_from_arg(i, p)).collect::<PyResult<Vec<_>>>()?;
@@ -537,7 +543,7 @@ fn plan<'py>(
     }
     let workcell = build_workcell(object_pose, obstacles, arm)?;
     let scene = Arc::new(Scene { hand: build_hand(hand.as_deref(), link_materials)?, object, friction, workcell });
-    let options = PlanOptions { density: density_from(density)?, sampling_overrides: overrides_from(overrides), threads, friction_edges, measure, ..Default::default() };
+    let options = PlanOptions { density: density_from(density)?, conventions, sampling_overrides: overrides_from(overrides), threads, friction_edges, measure, ..Default::default() };
     let total = core_plan::candidates(&scene, &options).map_err(|e| value_error(e.to_string()))?.len();
     let counter = Arc::new(AtomicUsize::new(0));
     let cancel = Arc::new(AtomicBool::new(false));
@@ -571,8 +577,9 @@ fn plan<'py>(
 
 /// The grasp candidates the rules generate for `primitives` at `density` (paper section 4).
 #[pyfunction]
-#[pyo3(signature = (primitives, *, density="default", overrides=vec![]))]
-fn generate_candidates<'py>(py: Python<'py>, primitives: Vec<PrimitiveArg>, density: &str, overrides: Vec<Option<SamplingArg>>) -> PyResult<Bound<'py, PyList>> {
+#[pyo3(signature = (primitives, *, density="default", overrides=vec![], conventions="paper"))]
+fn generate_candidates<'py>(py: Python<'py>, primitives: Vec<PrimitiveArg>, density: &str, overrides: Vec<Option<SamplingArg>>, conventions: &str) -> PyResult<Bound<'py, PyList>> {
+    let conventions = conventions_from(conventions)?;
     let prims = primitives.iter().enumerate().map(|(i, p)| primitive_from_arg(i, p)).collect::<PyResult<Vec<_>>>()?;
     let mut ov = overrides_from(overrides);
     if ov.is_empty() {
@@ -581,7 +588,7 @@ fn generate_candidates<'py>(py: Python<'py>, primitives: Vec<PrimitiveArg>, dens
     if ov.len() != prims.len() {
         return Err(value_error(format!("overrides: expected {} entries, got {}", prims.len(), ov.len())));
     }
-    let cands = primgrasp_core::primitives::rules::generate_all(&prims, density_from(density)?, &ov).map_err(|e| value_error(e.to_string()))?;
+    let cands = primgrasp_core::primitives::rules::generate_all_with(&prims, density_from(density)?, &ov, conventions).map_err(|e| value_error(e.to_string()))?;
     let out = PyList::empty(py);
     for c in &cands {
         out.append(candidate_dict(py, c)?)?;
@@ -665,6 +672,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyHand>()?;
     m.add_function(wrap_pyfunction!(builtin_hand, m)?)?;
     m.add_function(wrap_pyfunction!(compile_hand, m)?)?;
+    m.add("CONVENTIONS", Conventions::NAMES.to_vec())?;
     m.add("BUILTIN_HANDS", primgrasp_core::hand::BUILTIN_HANDS.to_vec())?;
     m.add_function(wrap_pyfunction!(arm_palm_pose, m)?)?;
     m.add_function(wrap_pyfunction!(arm_links, m)?)?;
