@@ -208,11 +208,18 @@ def contact_wrench_space(
     center: ArrayLike,
     max_radius: float,
     edges: int = 8,
+    conventions: str = "paper",
 ) -> WrenchSpace:
     """The wrench space of contacts at ``points`` (n, 3) m with inward unit ``normals`` (n, 3)
     and ``friction`` (n,) or a scalar, torques about ``center`` (3,) m divided by
-    ``max_radius`` (m), each friction cone an ``edges``-sided pyramid."""
-    w = quality.grasp_wrenches(points, normals, friction, center, max_radius, edges)
+    ``max_radius`` (m), each friction cone an ``edges``-sided pyramid oriented as the planner
+    does under ``conventions`` (``paper`` or ``graspit``)."""
+    tangents = None
+    if conventions != "paper":
+        tangents = quality.pyramid_tangents(normals, conventions)
+    w = quality.grasp_wrenches(
+        points, normals, friction, center, max_radius, edges, tangents=tangents
+    )
     return wrench_space(w, center=center, max_radius=max_radius)
 
 
@@ -260,11 +267,21 @@ def grasp_wrench_space(
     p = np.array([c.point for c in on_object], dtype=np.float64)
     n = np.array([c.normal for c in on_object], dtype=np.float64)
     mu = np.array([c.friction for c in on_object], dtype=np.float64)
-    space = contact_wrench_space(p, n, mu, cog, r, edges)
+    conventions = str((result.scene.get("planner") or {}).get("conventions", "paper"))
+    space = contact_wrench_space(p, n, mu, cog, r, edges, conventions)
     if measure in ("epsilon_l1", "epsilon_l1_full_hull"):
         value = space.epsilon
     else:
-        value = quality.grasp_quality(p, n, mu, cog, r, edges, measure=measure)  # type: ignore[arg-type]
+        value = quality.grasp_quality(
+            p,
+            n,
+            mu,
+            cog,
+            r,
+            edges,
+            measure=measure,  # type: ignore[arg-type]
+            conventions=conventions,
+        )
     if abs(value - grasp.quality) > 1e-6 * max(1.0, grasp.quality):
         warnings.warn(
             f"grasp {grasp.candidate}: the wrench space gives {measure} {value:.6g}, the "

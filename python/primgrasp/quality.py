@@ -69,13 +69,13 @@ __all__ = [
     "MAX_WRENCHES",
     "MEASURES",
     "Measure",
-    "default_tangents",
     "epsilon",
     "epsilon_linf",
     "grasp_quality",
     "grasp_wrenches",
     "is_force_closure",
     "minkowski_epsilon",
+    "pyramid_tangents",
     "separating_wrench",
     "volume",
     "weakest_wrench",
@@ -200,16 +200,17 @@ def grasp_wrenches(
     return _core.quality_grasp_wrenches(*args, np.ascontiguousarray(t))
 
 
-def default_tangents(normals: ArrayLike) -> np.ndarray:
-    """The first pyramid edge direction (n, 3) the core uses by default for each of the inward
-    ``normals`` (n, 3): passing it as ``tangents`` to :func:`grasp_wrenches` gives exactly the
-    default wrenches."""
+def pyramid_tangents(normals: ArrayLike, conventions: str = "paper") -> np.ndarray:
+    """The first pyramid edge direction (n, 3) the planner uses under ``conventions`` for each
+    of the inward ``normals`` (n, 3) in the object's frame: the core's tangent basis
+    (``paper``, also :func:`grasp_wrenches`'s default, which passing it as ``tangents``
+    reproduces exactly) or GraspIt's ``unit(n x e_x)`` (``graspit``)."""
     n = _real(normals, "normals")
     if n.ndim == 1 and n.shape == (3,):
         n = n.reshape(1, 3)
     if n.ndim != 2 or n.shape[1] != 3:
         raise ValueError(f"normals: expected shape (n, 3), got {n.shape}")
-    return _core.quality_default_tangents(n)
+    return _core.quality_pyramid_tangents(n, conventions)
 
 
 def epsilon(wrenches: ArrayLike) -> float:
@@ -312,10 +313,12 @@ def grasp_quality(
     *,
     measure: Measure = "epsilon_l1",
     soft_finger: float | None = None,
+    conventions: str = "paper",
 ) -> float:
     """The quality of contacts given as for :func:`grasp_wrenches` by ``measure``
     (``"epsilon_l1"``, ``"epsilon_linf"``, ``"volume"`` or ``"epsilon_l1_full_hull"``; see the
-    module documentation), the planner's measures; 0 without force closure."""
+    module documentation), the planner's measures; 0 without force closure. ``conventions``
+    orients the pyramids as the planner does under them (:func:`pyramid_tangents`)."""
     if not isinstance(measure, str) or measure not in MEASURES:
         raise ValueError(f"measure: expected one of {', '.join(MEASURES)}, got {excerpt(measure)}")
     args = _contact_args(points, normals, friction, center, max_radius, edges, soft_finger)
@@ -323,4 +326,4 @@ def grasp_quality(
     per_contact = np.where(mu > 0, args[5], 1) * (2 if args[6] else 1)
     limit = MAX_VOLUME_WRENCHES if measure == "volume" else MAX_WRENCHES
     _check_size(int(per_contact.sum()), limit, "contacts")
-    return _core.quality_evaluate(*args, measure)
+    return _core.quality_evaluate(*args, measure, conventions)

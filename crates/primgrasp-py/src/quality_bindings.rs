@@ -10,8 +10,9 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use primgrasp_core::nalgebra::{Point3, Vector3};
+use primgrasp_core::primitives::Conventions;
 use primgrasp_core::quality::{
-    contact_wrenches_with_tangent, epsilon_l1, tangent_basis, epsilon_support, grasp_wrenches, hull_volume, is_force_closure, ContactPoint,
+    contact_wrenches_with_tangent, epsilon_l1, graspit_tangent, tangent_basis, TangentRule, epsilon_support, grasp_wrenches, hull_volume, is_force_closure, ContactPoint,
     EpsilonResult, MinkowskiSum, QualityMeasure, Tolerances, Wrench, WrenchParams,
 };
 
@@ -219,18 +220,39 @@ fn tangents_from(a: &PyReadonlyArray2<'_, f64>, contacts: &[ContactPoint]) -> Py
         .collect()
 }
 
-/// The core's default first pyramid edge (`tangent_basis`) for each of `normals` (n, 3),
+/// The pyramid rule of a conventions name ("paper": the tangent basis, "graspit": GraspIt's).
+fn tangent_rule_from(conventions: &str) -> PyResult<TangentRule> {
+    match Conventions::from_name(conventions) {
+        Some(Conventions::Paper) => Ok(TangentRule::Basis),
+        Some(Conventions::Graspit) => Ok(TangentRule::Graspit),
+        None => Err(value_error(format!(
+            "conventions: expected {}, got {conventions:?}",
+            Conventions::NAMES.join(" or ")
+        ))),
+    }
+}
+
+/// The first pyramid edge the planner uses under `conventions` for each of `normals` (n, 3),
 /// normalised as the contacts are: (n, 3).
 #[pyfunction]
-fn quality_default_tangents<'py>(
+#[pyo3(signature = (normals, conventions="paper"))]
+fn quality_pyramid_tangents<'py>(
     py: Python<'py>,
     normals: PyReadonlyArray2<'py, f64>,
+    conventions: &str,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let rule = tangent_rule_from(conventions)?;
     let n = rows3(&normals, "normals")?;
     let flat = n
         .iter()
         .enumerate()
-        .map(|(i, v)| Ok(tangent_basis(&unit_normal_of(v, i)?).0))
+        .map(|(i, v)| {
+            let u = unit_normal_of(v, i)?;
+            Ok(match rule {
+                TangentRule::Basis => tangent_basis(&u).0,
+                TangentRule::Graspit => graspit_tangent(&u),
+            })
+        })
         .collect::<PyResult<Vec<_>>>()?;
     let flat: Vec<f64> = flat.iter().flat_map(|t| [t.x, t.y, t.z]).collect();
     numpy::PyArray1::from_vec(py, flat).reshape([n.len(), 3]).map_err(|e| value_error(e.to_string()))
@@ -334,7 +356,8 @@ pub(crate) fn measure_from(name: &str, field: &str) -> PyResult<QualityMeasure> 
 /// contacts given as for `quality_grasp_wrenches`.
 #[pyfunction]
 #[pyo3(signature = (
-    points, normals, friction, center, max_radius, edges=8, soft_finger=None, measure="epsilon_l1"
+    points, normals, friction, center, max_radius, edges=8, soft_finger=None, measure="epsilon_l1",
+    conventions="paper"
 ))]
 #[allow(clippy::too_many_arguments)]
 fn quality_evaluate(
@@ -347,10 +370,12 @@ fn quality_evaluate(
     edges: usize,
     soft_finger: Option<f64>,
     measure: &str,
+    conventions: &str,
 ) -> PyResult<f64> {
     let m = measure_from(measure, "measure")?;
+    let rule = tangent_rule_from(conventions)?;
     let contacts = contacts_from(&points, &normals, &friction)?;
-    let params = params_from(center, max_radius, edges, soft_finger)?;
+    let params = params_from(center, max_radius, edges, soft_finger)?.with_tangents(rule);
     check_wrench_count(&contacts, &params)?;
     Ok(py.detach(|| m.evaluate(&contacts, &params)))
 }
@@ -358,7 +383,7 @@ fn quality_evaluate(
 /// Adds the quality functions to the `_core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(quality_grasp_wrenches, m)?)?;
-    m.add_function(wrap_pyfunction!(quality_default_tangents, m)?)?;
+    m.add_function(wrap_pyfunction!(quality_pyramid_tangents, m)?)?;
     m.add_function(wrap_pyfunction!(quality_epsilon, m)?)?;
     m.add_function(wrap_pyfunction!(quality_is_force_closure, m)?)?;
     m.add_function(wrap_pyfunction!(quality_volume, m)?)?;
