@@ -75,6 +75,7 @@ __all__ = [
     "grasp_wrenches",
     "is_force_closure",
     "minkowski_epsilon",
+    "pyramid_tangents",
     "separating_wrench",
     "volume",
     "weakest_wrench",
@@ -177,15 +178,39 @@ def grasp_wrenches(
     edges: int = 8,
     *,
     soft_finger: float | None = None,
+    tangents: ArrayLike | None = None,
 ) -> np.ndarray:
     """The contact wrenches of contacts at ``points`` (n, 3) [m] with inward unit ``normals``
     (n, 3) and ``friction`` (n,) or a scalar; torques about ``center`` (3,) [m] divided by
     ``max_radius`` [m]. Returns (n * edges, 6): contact by contact, ``edges`` pyramid edges
     each (``2 * edges`` with ``soft_finger``, the torsional friction coefficient in metres); a
-    frictionless contact gives its single normal wrench."""
-    return _core.quality_grasp_wrenches(
-        *_contact_args(points, normals, friction, center, max_radius, edges, soft_finger)
-    )
+    frictionless contact gives its single normal wrench.
+
+    ``tangents`` (n, 3), optional: each contact's first pyramid edge direction (normalised;
+    each must be perpendicular to its normal within 1e-6); by default the core's tangent basis
+    orients the pyramids."""
+    args = _contact_args(points, normals, friction, center, max_radius, edges, soft_finger)
+    if tangents is None:
+        return _core.quality_grasp_wrenches(*args)
+    t = _real(tangents, "tangents")
+    if t.ndim == 1 and t.shape == (3,):
+        t = t.reshape(1, 3)
+    if t.shape != args[0].shape:
+        raise ValueError(f"tangents: expected shape {args[0].shape} like points, got {t.shape}")
+    return _core.quality_grasp_wrenches(*args, np.ascontiguousarray(t))
+
+
+def pyramid_tangents(normals: ArrayLike, conventions: str = "paper") -> np.ndarray:
+    """The first pyramid edge direction (n, 3) the planner uses under ``conventions`` for each
+    of the inward ``normals`` (n, 3) in the object's frame: the core's tangent basis
+    (``paper``, also :func:`grasp_wrenches`'s default, which passing it as ``tangents``
+    reproduces exactly) or GraspIt's ``unit(n x e_x)`` (``graspit``)."""
+    n = _real(normals, "normals")
+    if n.ndim == 1 and n.shape == (3,):
+        n = n.reshape(1, 3)
+    if n.ndim != 2 or n.shape[1] != 3:
+        raise ValueError(f"normals: expected shape (n, 3), got {n.shape}")
+    return _core.quality_pyramid_tangents(n, conventions)
 
 
 def epsilon(wrenches: ArrayLike) -> float:
@@ -288,10 +313,12 @@ def grasp_quality(
     *,
     measure: Measure = "epsilon_l1",
     soft_finger: float | None = None,
+    conventions: str = "paper",
 ) -> float:
     """The quality of contacts given as for :func:`grasp_wrenches` by ``measure``
     (``"epsilon_l1"``, ``"epsilon_linf"``, ``"volume"`` or ``"epsilon_l1_full_hull"``; see the
-    module documentation), the planner's measures; 0 without force closure."""
+    module documentation), the planner's measures; 0 without force closure. ``conventions``
+    orients the pyramids as the planner does under them (:func:`pyramid_tangents`)."""
     if not isinstance(measure, str) or measure not in MEASURES:
         raise ValueError(f"measure: expected one of {', '.join(MEASURES)}, got {excerpt(measure)}")
     args = _contact_args(points, normals, friction, center, max_radius, edges, soft_finger)
@@ -299,4 +326,4 @@ def grasp_quality(
     per_contact = np.where(mu > 0, args[5], 1) * (2 if args[6] else 1)
     limit = MAX_VOLUME_WRENCHES if measure == "volume" else MAX_WRENCHES
     _check_size(int(per_contact.sum()), limit, "contacts")
-    return _core.quality_evaluate(*args, measure)
+    return _core.quality_evaluate(*args, measure, conventions)

@@ -10,8 +10,9 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use primgrasp_core::nalgebra::{Point3, Vector3};
+use primgrasp_core::primitives::Conventions;
 use primgrasp_core::quality::{
-    epsilon_l1, epsilon_support, grasp_wrenches, hull_volume, is_force_closure, ContactPoint,
+    contact_wrenches_with_tangent, epsilon_l1, graspit_tangent, tangent_basis, TangentRule, epsilon_support, grasp_wrenches, hull_volume, is_force_closure, ContactPoint,
     EpsilonResult, MinkowskiSum, QualityMeasure, Tolerances, Wrench, WrenchParams,
 };
 
@@ -78,6 +79,21 @@ fn rows3(a: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<Vector3<f64>
     Ok(v)
 }
 
+/// `normals[i]` made unit (through its largest component when too large or small to square).
+fn unit_normal_of(v: &Vector3<f64>, i: usize) -> PyResult<Vector3<f64>> {
+    let (mut unit, mut len) = (*v, v.norm());
+    if !(len.is_finite() && len > 1e-150) {
+        // Too large or small to square: divided by the largest component first.
+        let big = v.amax();
+        if big == 0.0 {
+            return Err(value_error(format!("normals[{i}]: must be non-zero")));
+        }
+        unit = v / big;
+        len = unit.norm();
+    }
+    Ok(unit / len)
+}
+
 fn contacts_from(
     points: &PyReadonlyArray2<'_, f64>,
     normals: &PyReadonlyArray2<'_, f64>,
@@ -96,23 +112,14 @@ fn contacts_from(
     }
     let mut out = Vec::with_capacity(p.len());
     for i in 0..p.len() {
-        let (mut unit, mut len) = (n[i], n[i].norm());
-        if !(len.is_finite() && len > 1e-150) {
-            // Too large or small to square: divided by the largest component first.
-            let big = n[i].amax();
-            if big == 0.0 {
-                return Err(value_error(format!("normals[{i}]: must be non-zero")));
-            }
-            unit = n[i] / big;
-            len = unit.norm();
-        }
+        let unit = unit_normal_of(&n[i], i)?;
         if !(mu[i].is_finite() && mu[i] >= 0.0) {
             return Err(value_error(format!(
                 "friction[{i}]: must be finite and >= 0, got {}",
                 mu[i]
             )));
         }
-        out.push(ContactPoint::new(Point3::from(p[i]), unit / len, mu[i]));
+        out.push(ContactPoint::new(Point3::from(p[i]), unit, mu[i]));
     }
     Ok(out)
 }
@@ -176,11 +183,87 @@ fn wrench_array<'py>(py: Python<'py>, w: &[Wrench]) -> PyResult<Bound<'py, PyArr
         .map_err(|e| value_error(e.to_string()))
 }
 
+/// The unit first-edge directions `tangents` (n, 3) of `contacts`: finite, non-zero and, once
+/// normalised, perpendicular to each unit normal within 1e-6.
+fn tangents_from(a: &PyReadonlyArray2<'_, f64>, contacts: &[ContactPoint]) -> PyResult<Vec<Vector3<f64>>> {
+    let t = rows3(a, "tangents")?;
+    if t.len() != contacts.len() {
+        return Err(value_error(format!(
+            "tangents: expected shape ({}, 3) like points, got {:?}",
+            contacts.len(),
+            a.as_array().shape()
+        )));
+    }
+    t.iter()
+        .zip(contacts)
+        .enumerate()
+        .map(|(i, (t, c))| {
+            let big = t.amax();
+            let unit = if (t.norm() - 1.0).abs() <= 1e-14 {
+                *t // already unit: kept as given (the core's own tangents reproduce exactly)
+            } else if big > 0.0 {
+                (t / big).normalize()
+            } else {
+                Vector3::zeros()
+            };
+            if big == 0.0 || !unit.iter().all(|x| x.is_finite()) {
+                return Err(value_error(format!("tangents[{i}]: must be non-zero")));
+            }
+            let dot = unit.dot(&c.normal);
+            if dot.abs() > 1e-6 {
+                return Err(value_error(format!(
+                    "tangents[{i}]: must be perpendicular to normals[{i}] (unit dot product {dot:.3e}, at most 1e-6)"
+                )));
+            }
+            Ok(unit)
+        })
+        .collect()
+}
+
+/// The pyramid rule of a conventions name ("paper": the tangent basis, "graspit": GraspIt's).
+fn tangent_rule_from(conventions: &str) -> PyResult<TangentRule> {
+    match Conventions::from_name(conventions) {
+        Some(Conventions::Paper) => Ok(TangentRule::Basis),
+        Some(Conventions::Graspit) => Ok(TangentRule::Graspit),
+        None => Err(value_error(format!(
+            "conventions: expected {}, got {conventions:?}",
+            Conventions::NAMES.join(" or ")
+        ))),
+    }
+}
+
+/// The first pyramid edge the planner uses under `conventions` for each of `normals` (n, 3),
+/// normalised as the contacts are: (n, 3).
+#[pyfunction]
+#[pyo3(signature = (normals, conventions="paper"))]
+fn quality_pyramid_tangents<'py>(
+    py: Python<'py>,
+    normals: PyReadonlyArray2<'py, f64>,
+    conventions: &str,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let rule = tangent_rule_from(conventions)?;
+    let n = rows3(&normals, "normals")?;
+    let flat = n
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let u = unit_normal_of(v, i)?;
+            Ok(match rule {
+                TangentRule::Basis => tangent_basis(&u).0,
+                TangentRule::Graspit => graspit_tangent(&u),
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let flat: Vec<f64> = flat.iter().flat_map(|t| [t.x, t.y, t.z]).collect();
+    numpy::PyArray1::from_vec(py, flat).reshape([n.len(), 3]).map_err(|e| value_error(e.to_string()))
+}
+
 /// Contact wrenches (k, 6) of contacts at `points` (n, 3) with inward `normals` (n, 3) and
 /// `friction` (n,), torques about `center` (3,) divided by `max_radius`; `soft_finger` is the
-/// torsional friction coefficient (length) or None for point contacts.
+/// torsional friction coefficient (length) or None for point contacts; `tangents` (n, 3) or
+/// None: each contact's first pyramid edge direction (default: the core's tangent basis).
 #[pyfunction]
-#[pyo3(signature = (points, normals, friction, center, max_radius, edges=8, soft_finger=None))]
+#[pyo3(signature = (points, normals, friction, center, max_radius, edges=8, soft_finger=None, tangents=None))]
 #[allow(clippy::too_many_arguments)]
 fn quality_grasp_wrenches<'py>(
     py: Python<'py>,
@@ -191,11 +274,20 @@ fn quality_grasp_wrenches<'py>(
     max_radius: f64,
     edges: usize,
     soft_finger: Option<f64>,
+    tangents: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let contacts = contacts_from(&points, &normals, &friction)?;
     let params = params_from(center, max_radius, edges, soft_finger)?;
     check_wrench_count(&contacts, &params)?;
-    wrench_array(py, &grasp_wrenches(&contacts, &params))
+    let Some(tangents) = tangents else {
+        return wrench_array(py, &grasp_wrenches(&contacts, &params));
+    };
+    let tangents = tangents_from(&tangents, &contacts)?;
+    let mut out = Vec::new();
+    for (c, t) in contacts.iter().zip(&tangents) {
+        contact_wrenches_with_tangent(c, t, &params, &mut out);
+    }
+    wrench_array(py, &out)
 }
 
 /// Exact L1 epsilon of a wrench set (n, 6): (epsilon, weakest direction, separating direction,
@@ -264,7 +356,8 @@ pub(crate) fn measure_from(name: &str, field: &str) -> PyResult<QualityMeasure> 
 /// contacts given as for `quality_grasp_wrenches`.
 #[pyfunction]
 #[pyo3(signature = (
-    points, normals, friction, center, max_radius, edges=8, soft_finger=None, measure="epsilon_l1"
+    points, normals, friction, center, max_radius, edges=8, soft_finger=None, measure="epsilon_l1",
+    conventions="paper"
 ))]
 #[allow(clippy::too_many_arguments)]
 fn quality_evaluate(
@@ -277,10 +370,12 @@ fn quality_evaluate(
     edges: usize,
     soft_finger: Option<f64>,
     measure: &str,
+    conventions: &str,
 ) -> PyResult<f64> {
     let m = measure_from(measure, "measure")?;
+    let rule = tangent_rule_from(conventions)?;
     let contacts = contacts_from(&points, &normals, &friction)?;
-    let params = params_from(center, max_radius, edges, soft_finger)?;
+    let params = params_from(center, max_radius, edges, soft_finger)?.with_tangents(rule);
     check_wrench_count(&contacts, &params)?;
     Ok(py.detach(|| m.evaluate(&contacts, &params)))
 }
@@ -288,6 +383,7 @@ fn quality_evaluate(
 /// Adds the quality functions to the `_core` module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(quality_grasp_wrenches, m)?)?;
+    m.add_function(wrap_pyfunction!(quality_pyramid_tangents, m)?)?;
     m.add_function(wrap_pyfunction!(quality_epsilon, m)?)?;
     m.add_function(wrap_pyfunction!(quality_is_force_closure, m)?)?;
     m.add_function(wrap_pyfunction!(quality_volume, m)?)?;
