@@ -10,9 +10,13 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use primgrasp_core::nalgebra::{Point3, Vector3};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
 use primgrasp_core::quality::{
-    epsilon_l1, epsilon_support, grasp_wrenches, hull_volume, is_force_closure, ContactPoint,
-    EpsilonResult, MinkowskiSum, QualityMeasure, Tolerances, Wrench, WrenchParams,
+    epsilon_l1_cancellable, epsilon_support, grasp_wrenches, hull_volume_cancellable,
+    is_force_closure_cancellable, Cancelled, ContactPoint, EpsilonResult, MinkowskiSum, QualityMeasure, Tolerances, Wrench, WrenchParams,
 };
 
 /// (epsilon, weakest direction or None, separating direction or None, inner-polytope vertices).
@@ -198,26 +202,75 @@ fn quality_grasp_wrenches<'py>(
     wrench_array(py, &grasp_wrenches(&contacts, &params))
 }
 
+/// Sets up to this size are computed on the calling thread (with the GIL released): they take
+/// milliseconds, and a worker thread per call would cost more than it saves.
+const INLINE_WRENCHES: usize = 1024;
+
+/// Runs `work` on a worker thread while the calling thread wakes every 5 ms with the GIL to
+/// check for signals (as `plan` does): a Ctrl-C (or any signal handler raising) sets the cancel
+/// flag, waits for the worker to notice it, and hands the handler's exception back.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    n: usize,
+    work: impl FnOnce(&AtomicBool) -> Result<T, Cancelled> + Send,
+) -> PyResult<T> {
+    let cancel = AtomicBool::new(false);
+    if n <= INLINE_WRENCHES {
+        return Ok(py.detach(|| work(&cancel)).expect("the flag is never set"));
+    }
+    std::thread::scope(|scope| {
+        let (tx, mut rx) = mpsc::channel();
+        let cancel = &cancel;
+        let worker = scope.spawn(move || {
+            // (The receiver is gone only after a signal; the result is dropped then.)
+            tx.send(work(cancel)).ok();
+        });
+        loop {
+            // (The receiver is moved in and out: it is Send but not Sync.)
+            let got;
+            (got, rx) = py.detach(move || (rx.recv_timeout(Duration::from_millis(5)), rx));
+            match got {
+                Ok(Ok(r)) => return Ok(r),
+                Ok(Err(Cancelled)) => unreachable!("only this thread sets the flag"),
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    // The worker panicked: hand the panic on.
+                    match py.detach(|| worker.join()) {
+                        Err(p) => std::panic::resume_unwind(p),
+                        Ok(()) => unreachable!("the worker sends before it ends"),
+                    }
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+            }
+            if let Err(e) = py.check_signals() {
+                cancel.store(true, Ordering::Relaxed);
+                py.detach(|| worker.join()).ok();
+                return Err(e);
+            }
+        }
+    })
+}
+
 /// Exact L1 epsilon of a wrench set (n, 6): (epsilon, weakest direction, separating direction,
 /// vertices used).
 #[pyfunction]
 fn quality_epsilon(py: Python<'_>, wrenches: PyReadonlyArray2<'_, f64>) -> PyResult<EpsilonTuple> {
     let w = wrenches_from(&wrenches, "wrenches")?;
-    Ok(epsilon_tuple(&py.detach(|| epsilon_l1(&w))))
+    let r = interruptible(py, w.len(), |c| epsilon_l1_cancellable(&w, c))?;
+    Ok(epsilon_tuple(&r))
 }
 
 /// Whether the origin is strictly inside the convex hull of the wrenches (n, 6).
 #[pyfunction]
 fn quality_is_force_closure(py: Python<'_>, wrenches: PyReadonlyArray2<'_, f64>) -> PyResult<bool> {
     let w = wrenches_from(&wrenches, "wrenches")?;
-    Ok(py.detach(|| is_force_closure(&w)))
+    interruptible(py, w.len(), |c| is_force_closure_cancellable(&w, c))
 }
 
 /// 6D volume of the convex hull of the wrenches (n, 6); 0 if they do not span 6D.
 #[pyfunction]
 fn quality_volume(py: Python<'_>, wrenches: PyReadonlyArray2<'_, f64>) -> PyResult<f64> {
     let w = wrenches_from(&wrenches, "wrenches")?;
-    Ok(py.detach(|| hull_volume(&w)))
+    interruptible(py, w.len(), |c| hull_volume_cancellable(&w, c))
 }
 
 /// Exact epsilon of the Minkowski sum of conv({0} ∪ group) over consecutive groups of the

@@ -125,10 +125,15 @@
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::hull::{complement, dot, initial_simplex, norm, sub, Hull, Start, V6};
 use super::wrench::Wrench;
+use super::Cancelled;
 use nalgebra::Vector6;
+
+/// A cancel flag that is never set: the plain (non-cancellable) functions pass it.
+pub(crate) static NEVER: AtomicBool = AtomicBool::new(false);
 
 /// Numerical tolerances of [`epsilon_l1_with`], **relative** to the wrench-set scale
 /// `s = max_i |w_i|` (they are multiplied by `s` before use).
@@ -216,6 +221,26 @@ pub fn epsilon_l1_with(wrenches: &[Wrench], tol: &Tolerances) -> EpsilonResult {
     solve_points(wrenches, tol, false)
 }
 
+/// [`epsilon_l1`] that stops with [`Cancelled`] soon after `cancel` is set (from another
+/// thread; it is checked before every expansion of the inner polytope, i.e. at least once per
+/// scan of the wrenches). When not cancelled the result is bit-identical to [`epsilon_l1`]'s.
+/// Same panics as [`epsilon_l1`].
+pub fn epsilon_l1_cancellable(
+    wrenches: &[Wrench],
+    cancel: &AtomicBool,
+) -> Result<EpsilonResult, Cancelled> {
+    solve_points_via(wrenches, &Tolerances::DEFAULT, false, true, cancel)
+}
+
+/// [`is_force_closure`] that stops with [`Cancelled`] soon after `cancel` is set (as
+/// [`epsilon_l1_cancellable`]).
+pub fn is_force_closure_cancellable(
+    wrenches: &[Wrench],
+    cancel: &AtomicBool,
+) -> Result<bool, Cancelled> {
+    Ok(solve_points_via(wrenches, &Tolerances::DEFAULT, true, true, cancel)?.epsilon > 0.0)
+}
+
 /// Whether the origin lies strictly inside the convex hull of the wrenches (force closure).
 ///
 /// Same search as [`epsilon_l1`], but it stops as soon as the inner polytope contains the
@@ -269,7 +294,7 @@ pub fn epsilon_support<S: SupportMap + ?Sized>(set: &S, tol: &Tolerances) -> Eps
     let mut r = EpsilonResult::zero(None, 0);
     for vis in &VISIBILITY[..2] {
         let hull = Hull::new(start.clone(), simplex, vis * sup_tol, scale);
-        let out = search(&mut src, hull, unit, sup_tol, fc_tol, false);
+        let out = search(&mut src, hull, unit, sup_tol, fc_tol, false, &NEVER);
         r = out.result;
         if out.certified || !src.pts_finite {
             break;
@@ -449,7 +474,10 @@ impl<S: SupportMap + ?Sized> Source for OracleSource<'_, S> {
 
 /// The epsilon of an explicit wrench set.
 fn solve_points(wrenches: &[Wrench], tol: &Tolerances, stop_when_inside: bool) -> EpsilonResult {
-    solve_points_via(wrenches, tol, stop_when_inside, true)
+    match solve_points_via(wrenches, tol, stop_when_inside, true, &NEVER) {
+        Ok(r) => r,
+        Err(Cancelled) => unreachable!("NEVER is never set"),
+    }
 }
 
 /// [`solve_points`], with the local (adjacency) insertion or only the global one.
@@ -458,17 +486,18 @@ fn solve_points_via(
     tol: &Tolerances,
     stop_when_inside: bool,
     local: bool,
-) -> EpsilonResult {
+    cancel: &AtomicBool,
+) -> Result<EpsilonResult, Cancelled> {
     assert!(
         wrenches.len() < 1 << 25,
         "epsilon_l1 supports at most 2^25 - 1 wrenches"
     );
     let Some((pts, unit, scale)) = scaled_points(wrenches) else {
-        return EpsilonResult::zero(None, 0);
+        return Ok(EpsilonResult::zero(None, 0));
     };
     // (Fewer than 7 wrenches always end in the `Flat` branch below.)
     let simplex = match initial_simplex(&pts, tol.rank * scale) {
-        Start::Flat(u) => return EpsilonResult::zero(Some(to_vector(&u)), 0),
+        Start::Flat(u) => return Ok(EpsilonResult::zero(Some(to_vector(&u)), 0)),
         Start::Simplex(s) => s,
     };
     let (sup_tol, fc_tol) = (tol.support * scale, tol.force_closure * scale);
@@ -481,13 +510,16 @@ fn solve_points_via(
         let mut src = PointSource::new(&pts, &simplex);
         let mut hull = Hull::new(pts, simplex, vis * sup_tol, scale);
         hull.local = local;
-        let out = search(&mut src, hull, unit, sup_tol, fc_tol, stop_when_inside);
+        let out = search(&mut src, hull, unit, sup_tol, fc_tol, stop_when_inside, cancel);
+        if out.cancelled {
+            return Err(Cancelled);
+        }
         if out.certified {
-            return out.result;
+            return Ok(out.result);
         }
         (pts, last) = (out.pts, out.result);
     }
-    last
+    Ok(last)
 }
 
 /// The wrenches divided by a power of two (exact) so that all coordinates are O(1), the power
@@ -529,6 +561,8 @@ struct Outcome {
     result: EpsilonResult,
     certified: bool,
     pts: Vec<V6>,
+    /// Stopped because the cancel flag was set (`result` is then meaningless).
+    cancelled: bool,
 }
 
 /// Step 3 of the module documentation, from the initial simplex in `hull`.
@@ -539,6 +573,7 @@ fn search<S: Source>(
     sup_tol: f64,
     fc_tol: f64,
     stop_when_inside: bool,
+    cancel: &AtomicBool,
 ) -> Outcome {
     // Min-heap of (offset, facet, generation); stale entries are skipped when popped.
     let mut heap: BinaryHeap<Reverse<(u64, u32, u32)>> = BinaryHeap::with_capacity(1024);
@@ -556,10 +591,18 @@ fn search<S: Source>(
         result: EpsilonResult::zero(None, vertices_used),
         certified: false,
         pts: hull.pts,
+        cancelled: false,
     };
     push(&mut heap, &hull);
     let mut vertices_used = 7;
     loop {
+        // Before each support scan (the O(n) step): a relaxed load, no effect on the result.
+        if cancel.load(Ordering::Relaxed) {
+            return Outcome {
+                cancelled: true,
+                ..fail(hull, vertices_used)
+            };
+        }
         let fi = loop {
             match heap.pop() {
                 Some(Reverse((_, f, g))) => {
@@ -583,6 +626,7 @@ fn search<S: Source>(
                 result,
                 certified: true,
                 pts: hull.pts,
+                cancelled: false,
             };
         }
         let best = src.support(&f.normal);
@@ -615,6 +659,7 @@ fn search<S: Source>(
                 result,
                 certified,
                 pts: hull.pts,
+                cancelled: false,
             };
         };
         vertices_used += 1;
@@ -739,7 +784,7 @@ mod tests {
                 })
                 .collect();
             let a = epsilon_l1(&ws);
-            let b = solve_points_via(&ws, &Tolerances::DEFAULT, false, false);
+            let b = solve_points_via(&ws, &Tolerances::DEFAULT, false, false, &NEVER).unwrap();
             assert!(
                 (a.epsilon - b.epsilon).abs() <= 1e-12,
                 "case {case}: {a:?} vs {b:?}"

@@ -24,7 +24,9 @@
 //! expanding search only builds the facets near the nearest one; both give the same epsilon to
 //! about `1e-12` relative (`tests/quality_epsilon.rs`).
 
-use super::epsilon::{joggle, scaled_points, EpsilonResult, Tolerances, JOGGLE, VISIBILITY};
+use super::epsilon::{
+    joggle, scaled_points, EpsilonResult, Tolerances, JOGGLE, NEVER, VISIBILITY,
+};
 use super::hull::{initial_simplex, Hull, Start};
 use super::volume::quickhull;
 use super::wrench::Wrench;
@@ -74,7 +76,9 @@ pub fn epsilon_full_hull_with(wrenches: &[Wrench], tol: &Tolerances) -> EpsilonR
             joggle(&mut pts, JOGGLE * scale);
         }
         let mut hull = Hull::new(pts, simplex, vis * sup_tol, scale);
-        quickhull(&mut hull, &simplex, sup_tol);
+        if quickhull(&mut hull, &simplex, sup_tol, &NEVER).is_err() {
+            unreachable!("NEVER is never set");
+        }
         nearest = (f64::INFINITY, [0.0; 6], 0);
         for f in hull.alive_facets() {
             let g = &hull.facets[f as usize];

@@ -25,12 +25,25 @@ pub mod volume;
 pub mod wrench;
 
 pub use epsilon::{
-    epsilon_l1, epsilon_l1_with, epsilon_support, is_force_closure, EpsilonResult, SupportMap,
-    Tolerances,
+    epsilon_l1, epsilon_l1_cancellable, epsilon_l1_with, epsilon_support, is_force_closure,
+    is_force_closure_cancellable, EpsilonResult, SupportMap, Tolerances,
 };
 pub use full_hull::{epsilon_full_hull, epsilon_full_hull_with};
 pub use linf::{epsilon_linf, MinkowskiSum};
-pub use volume::{hull_volume, hull_volume_with};
+pub use volume::{hull_volume, hull_volume_cancellable, hull_volume_with};
+
+/// The error of the `_cancellable` quality functions: their cancel flag was set before they
+/// finished.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Cancelled;
+
+impl std::fmt::Display for Cancelled {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("cancelled")
+    }
+}
+
+impl std::error::Error for Cancelled {}
 pub use wrench::{
     contact_wrenches, contact_wrenches_with_tangent, grasp_wrenches, tangent_basis, ContactPoint,
     Wrench, WrenchParams,

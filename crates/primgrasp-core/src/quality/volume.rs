@@ -27,9 +27,12 @@
 //! (about `1e-11` relative on grasp sets). Among the benchmark's grasp sets only some with many
 //! contacts on boxes, whose wrenches have many exact coplanarities, need it.
 
-use super::epsilon::{joggle, scaled_points, Tolerances, JOGGLE, VISIBILITY};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use super::epsilon::{joggle, scaled_points, Tolerances, JOGGLE, NEVER, VISIBILITY};
 use super::hull::{det6, initial_simplex, sub, Hull, Start, NONE, V6};
 use super::wrench::Wrench;
+use super::Cancelled;
 
 /// The 6D volume of the convex hull of `wrenches` (in the wrench units to the sixth power);
 /// 0 for sets that do not span 6D (fewer than 7 wrenches, flat sets), for all-zero and for
@@ -46,20 +49,35 @@ pub fn hull_volume(wrenches: &[Wrench]) -> f64 {
 
 /// [`hull_volume`] with explicit relative tolerances (`rank` and `support` are used).
 pub fn hull_volume_with(wrenches: &[Wrench], tol: &Tolerances) -> f64 {
-    volume_via(wrenches, tol, true)
+    match volume_via(wrenches, tol, true, &NEVER) {
+        Ok(v) => v,
+        Err(Cancelled) => unreachable!("NEVER is never set"),
+    }
+}
+
+/// [`hull_volume`] that stops with [`Cancelled`] soon after `cancel` is set (from another
+/// thread; it is checked before every point the hull adds). When not cancelled the result is
+/// bit-identical to [`hull_volume`]'s. Same panics as [`hull_volume`].
+pub fn hull_volume_cancellable(wrenches: &[Wrench], cancel: &AtomicBool) -> Result<f64, Cancelled> {
+    volume_via(wrenches, &Tolerances::DEFAULT, true, cancel)
 }
 
 /// [`hull_volume_with`], with the local (adjacency) insertion or only the global one.
-fn volume_via(wrenches: &[Wrench], tol: &Tolerances, local: bool) -> f64 {
+fn volume_via(
+    wrenches: &[Wrench],
+    tol: &Tolerances,
+    local: bool,
+    cancel: &AtomicBool,
+) -> Result<f64, Cancelled> {
     assert!(
         wrenches.len() < 1 << 25,
         "hull_volume supports at most 2^25 - 1 wrenches"
     );
     let Some((mut pts, unit, scale)) = scaled_points(wrenches) else {
-        return 0.0;
+        return Ok(0.0);
     };
     let simplex = match initial_simplex(&pts, tol.rank * scale) {
-        Start::Flat(_) => return 0.0,
+        Start::Flat(_) => return Ok(0.0),
         Start::Simplex(s) => s,
     };
     let sup_tol = tol.support * scale;
@@ -72,7 +90,7 @@ fn volume_via(wrenches: &[Wrench], tol: &Tolerances, local: bool) -> f64 {
         }
         let mut hull = Hull::new(pts, simplex, vis * sup_tol, scale);
         hull.local = local;
-        quickhull(&mut hull, &simplex, sup_tol);
+        quickhull(&mut hull, &simplex, sup_tol, cancel)?;
         let (v, same_sign) = facet_volume_sum(&hull);
         vol = v;
         // The certificate: every ridge convex and every simplex oriented alike. (The global-only
@@ -83,11 +101,17 @@ fn volume_via(wrenches: &[Wrench], tol: &Tolerances, local: bool) -> f64 {
         pts = hull.pts;
     }
     // Undo the power-of-two scaling (unit^6, exact) and divide by 6! = 720.
-    vol / 720.0 * unit.powi(6)
+    Ok(vol / 720.0 * unit.powi(6))
 }
 
-/// Quickhull from the initial simplex in `hull` (module documentation).
-pub(crate) fn quickhull(hull: &mut Hull, simplex: &[u32; 7], sup_tol: f64) {
+/// Quickhull from the initial simplex in `hull` (module documentation); [`Cancelled`] (with
+/// `hull` half built) once `cancel` is set, checked before every point added.
+pub(crate) fn quickhull(
+    hull: &mut Hull,
+    simplex: &[u32; 7],
+    sup_tol: f64,
+    cancel: &AtomicBool,
+) -> Result<(), Cancelled> {
     let n = hull.pts.len();
     let mut is_vertex = vec![false; n];
     for &v in simplex {
@@ -109,6 +133,9 @@ pub(crate) fn quickhull(hull: &mut Hull, simplex: &[u32; 7], sup_tol: f64) {
     }
     let mut scratch = Vec::new();
     while let Some((f, gen)) = queue.pop() {
+        if cancel.load(Ordering::Relaxed) {
+            return Err(Cancelled);
+        }
         let fi = f as usize;
         if !hull.is_current(f, gen) || head[fi] == NONE {
             continue;
@@ -153,6 +180,7 @@ pub(crate) fn quickhull(hull: &mut Hull, simplex: &[u32; 7], sup_tol: f64) {
             }
         }
     }
+    Ok(())
 }
 
 /// `|sum over the facets of det(v_1 - c, ..., v_6 - c)|` with the facets' vertices in their
@@ -240,7 +268,7 @@ mod tests {
         for case in 0..60 {
             let ws = rnd_set(case, 10 + case as usize % 40, case % 3 == 0);
             let a = hull_volume(&ws);
-            let b = volume_via(&ws, &Tolerances::DEFAULT, false);
+            let b = volume_via(&ws, &Tolerances::DEFAULT, false, &NEVER).unwrap();
             assert!(
                 (a - b).abs() <= 1e-12 * a.max(1e-300),
                 "case {case}: {a:e} vs {b:e}"
