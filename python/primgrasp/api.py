@@ -24,7 +24,13 @@ from primgrasp.hands import Hand, load_hand
 from primgrasp.quality import MEASURES, Measure
 from primgrasp.results import PlanResult, from_core
 from primgrasp.scene import Primitive, Scene, SceneError, object_arrays
-from primgrasp.typed import DENSITIES, MAX_FRICTION_EDGES, MAX_THREADS, Density
+from primgrasp.typed import (
+    DEFAULT_MAX_CANDIDATES,
+    DENSITIES,
+    MAX_FRICTION_EDGES,
+    MAX_THREADS,
+    Density,
+)
 
 ProgressCallback = Callable[[int, int], None]
 
@@ -146,6 +152,7 @@ def plan(
     quality: Measure = "epsilon_l1",
     progress: ProgressCallback | None = None,
     hand: Hand | str | None = None,
+    max_candidates: int = DEFAULT_MAX_CANDIDATES,
 ) -> PlanResult:
     """Plan grasps of ``scene`` (the paper's whole pipeline) with its hand or with ``hand``.
 
@@ -161,9 +168,16 @@ def plan(
         progress: called as ``progress(done, total)`` while candidates are tested.
         hand: a hand (``primgrasp.load_hand``) or built-in name to plan with instead of the
             scene's; the scene's link materials then apply only to links of that name.
+        max_candidates: the most candidates the plan may test (default
+            ``DEFAULT_MAX_CANDIDATES``, 10 000); a plan with more is refused before it starts
+            with a ``SceneError`` that gives the estimated time and results size.
 
     Returns:
         The ranked force-closure grasps, every candidate with its outcome, and a summary.
+        Force-closure candidates keep their full grasp (contacts, link poses), and so do the
+        first ``KEPT_REJECTED_GRASPS`` (1000) rejected candidates that got past the start; the
+        others have ``grasp`` None (outcome, start and back-off only), so that memory stays
+        flat in the number of candidates.
     """
     dens = density or scene.density
     if dens not in DENSITIES:
@@ -177,6 +191,7 @@ def plan(
         raise SceneError(f"friction_edges: expected 3 to {MAX_FRICTION_EDGES}, got {edges}")
     if quality not in MEASURES:
         raise SceneError(f"quality: expected one of {', '.join(MEASURES)}, got {excerpt(quality)}")
+    max_candidates = _count(max_candidates, "max_candidates")
     h = scene.hand_model if hand is None else (hand if isinstance(hand, Hand) else load_hand(hand))
     link_materials = {
         k: m for k, m in scene.hand_materials.items() if k == "*" or k in h.link_names
@@ -215,6 +230,7 @@ def plan(
             quality=quality,
             progress=progress,
             hand=h.core,
+            max_candidates=max_candidates,
         )
     except ValueError as e:  # the core's own checks (the second layer): name the file too
         raise _core_error(scene, e) from e

@@ -31,7 +31,7 @@ from primgrasp.hands import BUILTIN_HANDS, Hand, HandError, load_hand
 from primgrasp.quality import MEASURES
 from primgrasp.results import PlanResult, ResultsError
 from primgrasp.scene import Scene, SceneError, example_scene, load_scene
-from primgrasp.typed import DENSITIES
+from primgrasp.typed import DEFAULT_MAX_CANDIDATES, DENSITIES
 
 app = typer.Typer(
     add_completion=False,
@@ -194,6 +194,10 @@ def plan(
         Path | None,
         typer.Option(help="Grasp profile YAML for a --hand file.", show_default=False),
     ] = None,
+    max_candidates: Annotated[
+        int,
+        typer.Option(help="Refuse plans with more candidates (the refusal gives an estimate)."),
+    ] = DEFAULT_MAX_CANDIDATES,
 ) -> None:
     """Plan grasps of an object: generate candidates, test each, rank by epsilon quality."""
     if density is not None and density not in DENSITIES:
@@ -204,6 +208,8 @@ def plan(
         raise _fail(f"--quality: expected one of {', '.join(MEASURES)}, got {excerpt(quality)}")
     if top < 0:
         raise _fail(f"--top: must be >= 0, got {top}")
+    if max_candidates < 0:
+        raise _fail(f"--max-candidates: must be >= 0, got {max_candidates}")
     if view_after and not 0 <= port <= 65535:
         # (checked before the plan, not after it)
         raise _fail(f"--port: expected 0 (any free port) to 65535, got {port}")
@@ -238,6 +244,7 @@ def plan(
                 quality=quality,
                 progress=progress,
                 hand=chosen,
+                max_candidates=max_candidates,
             )
         except (SceneError, ValueError) as e:
             raise _fail(str(e)) from e

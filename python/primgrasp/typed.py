@@ -38,6 +38,11 @@ MATERIALS: tuple[str, ...] = (
 # compares them with primgrasp._core's): friction-pyramid edges and worker threads.
 MAX_FRICTION_EDGES: int = 1024
 MAX_THREADS: int = 1024
+# The most candidates a plan tests unless ``max_candidates`` / ``--max-candidates`` raises it
+# (DEFAULT_MAX_CANDIDATES in crates/primgrasp-core/src/plan.rs, where the estimate's measured
+# constants are), and the rejected candidates that keep their full grasp in the results.
+DEFAULT_MAX_CANDIDATES: int = 10_000
+KEPT_REJECTED_GRASPS: int = 1000
 # How far from 1 a quaternion's norm may be before it is refused (it is then normalised):
 # enough for values written with four decimals, such as (0.7071, 0.7071, 0, 0).
 QUATERNION_NORM_TOL: float = 1e-3

@@ -58,7 +58,48 @@ pub struct PlanOptions {
     /// Grasp test settings. `max_approach` is replaced by the start distance plus the object's
     /// bounding diameter when it is not finite.
     pub sim: SimSettings,
+    /// The most candidates a plan tests ([`DEFAULT_MAX_CANDIDATES`]); a plan with more is
+    /// refused before it starts, with [`PlanError::TooMuchWork`] giving the estimate.
+    pub max_candidates: usize,
+    /// The rejected candidates (in candidate order) that keep their full grasp for inspection
+    /// ([`KEPT_REJECTED_GRASPS`]); later rejected ones keep outcome, start and back-off only.
+    pub kept_rejected_grasps: usize,
 }
+
+/// The default of [`PlanOptions::max_candidates`]. Default-density plans of the built-in
+/// objects have 52 to 128 candidates (fine density: 360 to 1232), so they pass easily; 10 000
+/// candidates take at most about 100 CPU seconds and 0.5 GB (the constants below).
+pub const DEFAULT_MAX_CANDIDATES: usize = 10_000;
+
+/// The default of [`PlanOptions::kept_rejected_grasps`].
+pub const KEPT_REJECTED_GRASPS: usize = 1000;
+
+// How the constants of the estimate were measured: `scripts/measure_plan_cost.py` (peak RSS
+// and CPU time from `getrusage`, each size in a fresh process) on a 2-core x86-64 machine, a
+// can-sized cylinder (radius 3 cm, height 12 cm, metal) sampled `planes: 1, divisions: 5000,
+// rotations: 1, flips: 2`: 20 002 candidates that all start clear and close the hand (the slow
+// kind). All of them force closure: 106 s of planning on 2 threads (at most 10.6 ms of CPU
+// per candidate), 1057 MiB peak, a 317 MB results file (before the rejected grasps were
+// dropped; they are kept for force closure). The same candidates beside the mesh (`--offset
+// 0.3`, all rejected, no contact): 5.56 ms of CPU per candidate; 185 MiB peak and 11.4 MB of
+// results with 1000 full grasps kept (422 MiB and 74 MB when every rejected grasp was kept).
+
+/// CPU seconds to test one candidate, an upper-end figure for the estimate of
+/// [`PlanError::TooMuchWork`] (see the measurement above); the built-in objects' plans cost
+/// less per candidate because many start in collision.
+pub const SECONDS_PER_CANDIDATE: f64 = 0.01;
+
+/// Bytes of memory per candidate without a full grasp (outcome, start, back-off), for the
+/// estimate (see the measurement above).
+pub const BYTES_PER_CANDIDATE: f64 = 2_000.0;
+/// Bytes of memory per full grasp (contacts, link poses; Python objects, the results file's
+/// text while it is written): (1057 - 126) MiB over 20 002 grasps (126 MiB: the interpreter with primgrasp loaded), rounded up.
+pub const BYTES_PER_GRASP: f64 = 50_000.0;
+
+/// Candidates tested per parallel batch: after each batch the rejected candidates beyond
+/// [`PlanOptions::kept_rejected_grasps`] drop their grasp, so memory stays flat in the number
+/// of candidates.
+const BATCH: usize = 4096;
 
 impl Default for PlanOptions {
     fn default() -> Self {
@@ -69,6 +110,8 @@ impl Default for PlanOptions {
             friction_edges: 8,
             measure: QualityMeasure::EpsilonL1,
             sim: SimSettings { max_approach: f64::INFINITY, ..SimSettings::default() },
+            max_candidates: DEFAULT_MAX_CANDIDATES,
+            kept_rejected_grasps: KEPT_REJECTED_GRASPS,
         }
     }
 }
@@ -88,6 +131,35 @@ pub enum PlanError {
     /// The plan was cancelled before every candidate was tested ([`plan_cancellable`]).
     #[error("the plan was cancelled")]
     Cancelled,
+    /// More candidates than [`PlanOptions::max_candidates`].
+    #[error(
+        "the plan has {candidates} candidates, more than the limit of {limit}: it would take \
+         up to about {seconds:.0} s on {threads} threads and {megabytes:.0} MB of memory \
+         (estimate); lower the sampling (density or the sampling block) or raise the limit \
+         with --max-candidates {candidates} (primgrasp plan) or max_candidates={candidates} \
+         (pg.plan)"
+    )]
+    TooMuchWork {
+        /// Candidates of the plan.
+        candidates: usize,
+        /// The limit.
+        limit: usize,
+        /// Estimated wall time (s).
+        seconds: f64,
+        /// Threads the estimate assumes.
+        threads: usize,
+        /// Estimated memory (MB).
+        megabytes: f64,
+    },
+}
+
+/// The estimate of [`PlanError::TooMuchWork`]: (wall seconds, megabytes of memory) of testing
+/// `n` candidates on `threads` threads, an upper bound (every candidate counted as the slow
+/// kind and as force closure, which keeps its full grasp).
+pub fn estimate(n: usize, threads: usize) -> (f64, f64) {
+    let seconds = n as f64 * SECONDS_PER_CANDIDATE / threads.max(1) as f64;
+    let bytes = n as f64 * (BYTES_PER_CANDIDATE + BYTES_PER_GRASP);
+    (seconds, bytes / 1e6)
 }
 
 /// Counts of a plan, like the paper's Table 1.
@@ -185,6 +257,11 @@ pub fn plan_cancellable(
         )));
     }
     let candidates = candidates(scene, options)?;
+    if candidates.len() > options.max_candidates {
+        let threads = if options.threads == 0 { rayon::current_num_threads() } else { options.threads };
+        let (seconds, megabytes) = estimate(candidates.len(), threads);
+        return Err(PlanError::TooMuchWork { candidates: candidates.len(), limit: options.max_candidates, seconds, threads, megabytes });
+    }
     let frictions = friction_lookup(scene)?;
     let friction = move |link: LinkId, body: BodyKind| -> f64 {
         frictions.iter().find(|(id, b, _)| *id == link && *b == body).map_or(0.0, |(_, _, mu)| *mu)
@@ -218,16 +295,34 @@ pub fn plan_cancellable(
         progress.fetch_add(1, Ordering::Relaxed);
         Some(r)
     };
-    let trials: Option<Vec<TrialResult>> = if options.threads == 1 {
-        candidates.iter().map(run).collect()
+    let pool = if options.threads == 1 {
+        None
     } else {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(options.threads)
-            .build()
-            .map_err(|e| PlanError::Option(format!("threads: {e}")))?;
-        pool.install(|| candidates.par_iter().map(run).collect())
+        Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(options.threads)
+                .build()
+                .map_err(|e| PlanError::Option(format!("threads: {e}")))?,
+        )
     };
-    let trials = trials.ok_or(PlanError::Cancelled)?;
+    let mut trials: Vec<TrialResult> = Vec::with_capacity(candidates.len());
+    let mut kept = 0;
+    for batch in candidates.chunks(BATCH) {
+        let done: Option<Vec<TrialResult>> = match &pool {
+            None => batch.iter().map(run).collect(),
+            Some(pool) => pool.install(|| batch.par_iter().map(run).collect()),
+        };
+        for mut t in done.ok_or(PlanError::Cancelled)? {
+            if t.outcome != Outcome::Ok && t.grasp.is_some() {
+                if kept < options.kept_rejected_grasps {
+                    kept += 1;
+                } else {
+                    t.grasp = None;
+                }
+            }
+            trials.push(t);
+        }
+    }
     let mut ranking: Vec<usize> = (0..trials.len()).filter(|&i| trials[i].outcome == Outcome::Ok).collect();
     let q = |i: usize| trials[i].grasp.as_ref().map_or(0.0, |g| g.quality);
     ranking.sort_by(|&a, &b| q(b).total_cmp(&q(a)).then(a.cmp(&b)));

@@ -84,3 +84,33 @@ fn a_hand_standoff_moves_every_start_along_its_approach() {
         assert!(((b.position - a.position) - a.approach.into_inner() * 0.03).norm() < 1e-12);
     }
 }
+
+#[test]
+fn a_plan_over_the_candidate_limit_is_refused_with_an_estimate() {
+    let scene = common::cylinder_scene(0.04, 0.10, "glass");
+    let n = primgrasp_core::plan::candidates(&scene, &PlanOptions::default()).unwrap().len();
+    let o = PlanOptions { threads: 2, max_candidates: n - 1, ..Default::default() };
+    let e = plan(&scene, &o, &AtomicUsize::new(0)).unwrap_err().to_string();
+    assert!(e.contains(&format!("the plan has {n} candidates, more than the limit of {}", n - 1)), "{e}");
+    assert!(e.contains(" s on 2 threads and ") && e.contains(" MB of memory (estimate)") && e.contains(&format!("--max-candidates {n}")), "{e}");
+    let o = PlanOptions { threads: 2, max_candidates: n, ..Default::default() };
+    assert_eq!(plan(&scene, &o, &AtomicUsize::new(0)).unwrap().trials.len(), n);
+}
+
+#[test]
+fn only_the_first_rejected_grasps_are_kept_whatever_the_threads() {
+    // A frictionless object: every candidate past the start is rejected with a closing.
+    let scene = common::cylinder_scene(0.04, 0.10, "frictionless");
+    let full = plan(&scene, &PlanOptions { threads: 1, kept_rejected_grasps: usize::MAX, ..Default::default() }, &AtomicUsize::new(0)).unwrap();
+    let with_grasp: Vec<usize> = (0..full.trials.len()).filter(|&i| full.trials[i].outcome != Outcome::Ok && full.trials[i].grasp.is_some()).collect();
+    assert!(with_grasp.len() > 3, "{:?}", full.summary);
+    for threads in [1, 3] {
+        let r = plan(&scene, &PlanOptions { threads, kept_rejected_grasps: 3, ..Default::default() }, &AtomicUsize::new(0)).unwrap();
+        for (i, (a, b)) in full.trials.iter().zip(&r.trials).enumerate() {
+            assert_eq!((a.outcome, a.backoff_steps, a.approach_distance), (b.outcome, b.backoff_steps, b.approach_distance));
+            let kept = a.outcome == Outcome::Ok || with_grasp[..3].contains(&i);
+            assert_eq!(b.grasp.as_ref(), if kept { a.grasp.as_ref() } else { None }, "candidate {i}");
+        }
+        assert_eq!(r.ranking, full.ranking);
+    }
+}

@@ -496,7 +496,7 @@ fn vertices_from(a: &PyReadonlyArray2<f64>, what: &str) -> PyResult<Vec<Pt3>> {
 /// (each with its start, outcome, back-off steps and grasp), `ranking` (indices of the
 /// force-closure candidates, best first) and `summary`.
 #[pyfunction]
-#[pyo3(signature = (vertices, triangles, primitives, material, mass, cog, *, density="default", overrides=vec![], threads=0, friction_edges=8, link_materials=vec![], friction_pairs=vec![], object_pose=None, obstacles=vec![], arm=None, quality="epsilon_l1", progress=None, hand=None))]
+#[pyo3(signature = (vertices, triangles, primitives, material, mass, cog, *, density="default", overrides=vec![], threads=0, friction_edges=8, link_materials=vec![], friction_pairs=vec![], object_pose=None, obstacles=vec![], arm=None, quality="epsilon_l1", progress=None, hand=None, max_candidates=None))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -518,6 +518,7 @@ fn plan<'py>(
     quality: &str,
     progress: Option<Py<PyAny>>,
     hand: Option<PyRef<'py, PyHand>>,
+    max_candidates: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let measure = quality_bindings::measure_from(quality, "quality")?;
     let verts = vertices_from(&vertices, "vertices")?;
@@ -537,7 +538,7 @@ fn plan<'py>(
     }
     let workcell = build_workcell(object_pose, obstacles, arm)?;
     let scene = Arc::new(Scene { hand: build_hand(hand.as_deref(), link_materials)?, object, friction, workcell });
-    let options = PlanOptions { density: density_from(density)?, sampling_overrides: overrides_from(overrides), threads, friction_edges, measure, ..Default::default() };
+    let options = PlanOptions { density: density_from(density)?, sampling_overrides: overrides_from(overrides), threads, friction_edges, measure, max_candidates: max_candidates.unwrap_or(core_plan::DEFAULT_MAX_CANDIDATES), ..Default::default() };
     let total = core_plan::candidates(&scene, &options).map_err(|e| value_error(e.to_string()))?.len();
     let counter = Arc::new(AtomicUsize::new(0));
     let cancel = Arc::new(AtomicBool::new(false));
@@ -658,6 +659,8 @@ fn arm_inverse(name: &str, position: [f64; 3], wxyz: [f64; 4], palm_position: [f
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_THREADS", core_plan::MAX_THREADS)?;
+    m.add("DEFAULT_MAX_CANDIDATES", core_plan::DEFAULT_MAX_CANDIDATES)?;
+    m.add("KEPT_REJECTED_GRASPS", core_plan::KEPT_REJECTED_GRASPS)?;
     m.add("MAX_FRICTION_EDGES", primgrasp_core::quality::WrenchParams::MAX_EDGES)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(generate_candidates, m)?)?;
