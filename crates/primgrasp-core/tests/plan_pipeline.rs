@@ -99,7 +99,7 @@ fn a_plan_over_the_candidate_limit_is_refused_with_an_estimate() {
 
 #[test]
 fn only_the_first_rejected_grasps_are_kept_whatever_the_threads() {
-    // A frictionless object: every candidate past the start is rejected with a closing.
+    // A frictionless object: many candidates past the start are rejected with a closing.
     let scene = common::cylinder_scene(0.04, 0.10, "frictionless");
     let full = plan(&scene, &PlanOptions { threads: 1, kept_rejected_grasps: usize::MAX, ..Default::default() }, &AtomicUsize::new(0)).unwrap();
     let with_grasp: Vec<usize> = (0..full.trials.len()).filter(|&i| full.trials[i].outcome != Outcome::Ok && full.trials[i].grasp.is_some()).collect();
