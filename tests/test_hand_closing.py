@@ -309,8 +309,7 @@ def penetrations(
 
 class ClosingError(AssertionError):
     """A finger ended inside the object, or short of every contact and of its limit: raised by
-    check_plan after all its other checks, so that a known core bug can be marked
-    ``xfail(raises=ClosingError)`` without hiding any other failure."""
+    check_plan after all its other checks, so that every other failure is reported first."""
 
 
 def check_plan(
