@@ -107,6 +107,21 @@ impl PieceBox {
         self.axes.iter().position(|a| n.dot(a).abs() > 1.0 - 1e-9)
     }
 
+    /// True when the triangle and this box have parallel features (within 1e-9): the
+    /// triangle's normal along a box axis or perpendicular to one, or a triangle edge
+    /// perpendicular to a box axis (parallel to a box face). These are the ties where GJK can
+    /// stop early on a wrong answer.
+    pub fn degenerate_with(&self, t: &Triangle) -> bool {
+        const EPS: f64 = 1e-9;
+        let edges = [t.b - t.a, t.c - t.b, t.a - t.c];
+        let n = edges[0].cross(&edges[1]);
+        let nn = n.norm();
+        self.axes.iter().any(|a| {
+            let c = n.dot(a).abs();
+            c <= EPS * nn || c >= (1.0 - EPS) * nn || edges.iter().any(|e| e.dot(a).abs() <= EPS * e.norm())
+        })
+    }
+
     /// The exact distance from this box (when it is the piece itself, a cuboid) to a triangle
     /// parallel to its faces across axis `k`: with `h` the gap along that axis and `d` the
     /// distance, in the plane of the other two axes, between the box's rectangle and the
@@ -248,18 +263,25 @@ fn closest_points_certified(
         // parallel to a face of a box piece, where it fails, gets its exact distance whatever
         // GJK says. GJK is asked without a margin: its margin-limited "disjoint" was wrong for
         // a face closing on a parallel mesh edge (3 mm or more for a true 15 um).
-        let exact = match (bx.parallel_axis(&tri), piece.as_cuboid().is_some()) {
+        // A box piece in general position against the triangle (no face, edge or normal of
+        // one parallel to the other's) is where GJK converges: it is asked with the margin and
+        // trusted. Every other pairing takes the guarded path.
+        let cuboid = piece.as_cuboid().is_some();
+        let guarded = !cuboid || bx.degenerate_with(&tri);
+        let exact = match (bx.parallel_axis(&tri), cuboid) {
             (Some(k), true) => Some(bx.parallel_triangle_distance(k, &tri)),
             _ => None,
         };
         if let Some(e) = exact {
             certified = certified.min(e);
         }
-        match DefaultQueryDispatcher.closest_points(&rel, &tri, piece, f64::MAX) {
+        match DefaultQueryDispatcher.closest_points(&rel, &tri, piece, if guarded { f64::MAX } else { cut }) {
             Ok(ClosestPoints::Intersecting) => return (ClosestPoints::Intersecting, 0.0),
             Ok(ClosestPoints::WithinMargin(on_tri, on_piece)) => {
                 let d = (on_tri - rel * on_piece).norm();
-                if exact.is_none() {
+                if !guarded {
+                    certified = certified.min(d);
+                } else if exact.is_none() {
                     let c = certified_distance(&Pose::identity(), &tri, &rel, piece, &on_tri, &(rel * on_piece), lb);
                     certified = certified.min(c);
                 }
