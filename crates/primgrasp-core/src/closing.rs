@@ -105,7 +105,7 @@ impl ClosingModel {
         let n = hand.links.len();
         let ancestors: Vec<Vec<usize>> = (0..n).map(|l| hand.ancestor_joints(l)).collect();
         let own_radius = (0..n).map(|l| hand.parent_joint(l).map_or(0.0, |j| hand.joints[j].radius_in_child(hand.links[l].vertices()))).collect();
-        let spheres = hand.links.iter().map(|l| l.pieces.iter().map(piece_sphere).collect()).collect();
+        let spheres = hand.links.iter().map(|l| l.pieces.iter().map(|p| p.bounding_sphere()).collect()).collect();
         let pairs = Preshape::ALL.map(|p| {
             let Some(state) = hand.preshapes[p.index()].as_ref() else { return Vec::new() };
             let poses = hand.link_poses(state);
@@ -129,19 +129,6 @@ impl ClosingModel {
     pub fn pairs(&self, preshape: Preshape) -> &[(usize, usize)] {
         &self.pairs[preshape.index()]
     }
-}
-
-/// The centre and radius of a sphere containing a piece (link frame): the centre of its
-/// vertices' bounding box and the largest vertex distance from it.
-fn piece_sphere(p: &crate::hand::ConvexPiece) -> (Pt3, f64) {
-    let mut lo = Vec3::repeat(f64::INFINITY);
-    let mut hi = -lo;
-    for v in &p.vertices {
-        lo = lo.inf(&v.coords);
-        hi = hi.sup(&v.coords);
-    }
-    let c = Pt3::from((lo + hi) * 0.5);
-    (c, p.vertices.iter().map(|v| (v - c).norm()).fold(0.0, f64::max))
 }
 
 /// A lower bound of the distance between links `a` and `b` from their pieces' bounding spheres

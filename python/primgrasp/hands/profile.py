@@ -230,20 +230,15 @@ def check_profile_names(
         raise hand_error(
             src, "palm_link", f"no link of that name; expected one of {', '.join(links)}"
         )
-    for name, values in profile.get("preshapes", {}).items():
-        for j in values:
-            if j not in movable:
-                raise hand_error(
-                    src,
-                    f"preshapes.{name}.{j}",
-                    f"no joint or DOF of that name; expected one of {', '.join(movable)}",
-                )
-    for j in profile.get("close", {}):
+    named = [
+        (f"preshapes.{name}.{j}", j)
+        for name, values in profile.get("preshapes", {}).items()
+        for j in values
+    ] + [(f"close.{j}", j) for j in profile.get("close", {})]
+    for field, j in named:
         if j not in movable:
             raise hand_error(
-                src,
-                f"close.{j}",
-                f"no joint or DOF of that name; expected one of {', '.join(movable)}",
+                src, field, f"no joint or DOF of that name; expected one of {', '.join(movable)}"
             )
     for link in profile.get("materials", {}):
         if link != "*" and link not in links:

@@ -115,6 +115,19 @@ impl ConvexPiece {
         Ok(Self { local: Pose::identity(), shape: SharedShape(Arc::new(poly)), vertices, inside })
     }
 
+    /// The centre and radius of a sphere containing the piece (link frame): the centre of its
+    /// vertices' bounding box and the largest vertex distance from it.
+    pub fn bounding_sphere(&self) -> (Pt3, f64) {
+        let mut lo = Vec3::repeat(f64::INFINITY);
+        let mut hi = -lo;
+        for v in &self.vertices {
+            lo = lo.inf(&v.coords);
+            hi = hi.sup(&v.coords);
+        }
+        let c = Pt3::from((lo + hi) * 0.5);
+        (c, self.vertices.iter().map(|v| (v - c).norm()).fold(0.0, f64::max))
+    }
+
     /// A box of half extents `half` (m) centred at `pose` (link frame).
     pub fn cuboid(half: [f64; 3], pose: &Pose) -> Result<Self, PieceError> {
         for h in half {
@@ -167,22 +180,6 @@ pub struct Link {
 }
 
 impl Link {
-    /// The centre and radius of a sphere containing the link (link frame): the centre of the
-    /// vertices' bounding box and the largest vertex distance from it.
-    pub fn bounding_sphere(&self) -> (Pt3, f64) {
-        let mut lo = Vec3::repeat(f64::INFINITY);
-        let mut hi = -lo;
-        for v in self.vertices() {
-            lo = lo.inf(&v.coords);
-            hi = hi.sup(&v.coords);
-        }
-        if !lo.x.is_finite() {
-            return (Pt3::origin(), 0.0);
-        }
-        let c = Pt3::from((lo + hi) * 0.5);
-        (c, self.vertices().map(|v| (v - c).norm()).fold(0.0, f64::max))
-    }
-
     /// All piece vertices in the link frame.
     pub fn vertices(&self) -> impl Iterator<Item = &Pt3> {
         self.pieces.iter().flat_map(|p| p.vertices.iter())
