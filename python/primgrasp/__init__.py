@@ -7,7 +7,7 @@ with a robot hand (the Barrett BH8, a parallel jaw, or any URDF or MJCF hand:
 Units are SI (metres, radians, kilograms); quaternions are (w, x, y, z).
 """
 
-from primgrasp import quality
+from primgrasp import examples, quality
 from primgrasp._core import __version__
 from primgrasp.api import generate_candidates, plan
 from primgrasp.hands import BUILTIN_HANDS, Hand, HandError, load_hand
@@ -52,7 +52,10 @@ __all__ = [
     "Scene",
     "SceneError",
     "__version__",
+    "batch",
+    "dataset",
     "example_scene",
+    "examples",
     "generate_candidates",
     "load_hand",
     "load_mesh",
@@ -62,3 +65,12 @@ __all__ = [
     "quality",
     "scene_from_dict",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """``primgrasp.batch`` and ``primgrasp.dataset``, imported when first used (pyarrow)."""
+    if name in ("batch", "dataset"):
+        import importlib
+
+        return importlib.import_module(f"primgrasp.{name}")
+    raise AttributeError(f"module 'primgrasp' has no attribute {name!r}")

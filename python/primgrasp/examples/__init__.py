@@ -17,6 +17,10 @@ cone's axis is local +z, centred at the local origin, spanning z in [-h/2, h/2],
 frame into the object frame; quaternions are (w, x, y, z), unit, with w >= 0. Units are metres
 and kilograms.
 
+Procedural objects for batches and benchmarks, from a seed (superquadrics, composites, tapered
+and bent shapes, each with its primitive model): ``random_objects(n, seed)`` and
+``write_scenes(objects, folder)`` (:mod:`primgrasp.examples.random_objects`).
+
 Example::
 
     from primgrasp.examples import EXAMPLES, example_object
@@ -36,8 +40,16 @@ import numpy as np
 import trimesh
 
 from . import airplane, flask, mug, phone
+from .random_objects import RandomObject, random_objects, write_scenes
 
-__all__ = ["EXAMPLES", "ExampleObject", "example_object"]
+__all__ = [
+    "EXAMPLES",
+    "ExampleObject",
+    "RandomObject",
+    "example_object",
+    "random_objects",
+    "write_scenes",
+]
 
 #: Names of the built-in examples, in the paper's order.
 EXAMPLES: tuple[str, ...] = ("mug", "phone", "flask", "airplane")
