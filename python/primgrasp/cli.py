@@ -3,6 +3,7 @@
     primgrasp plan --example mug --threads 1 --out results.json
     primgrasp plan scene.yaml --density fine --top 10
     primgrasp candidates --example phone
+    primgrasp batch meshes/ -o dataset/ --hand parallel_jaw [--ray [ADDRESS]]
 
 Bad input ends with exit status 2 and one line naming the file, field and expected value.
 """
@@ -22,6 +23,9 @@ from rich.table import Table
 
 from primgrasp.api import generate_candidates
 from primgrasp.api import plan as run_plan
+from primgrasp.cli_batch import _OptionalRay
+from primgrasp.cli_batch import batch as batch_command
+from primgrasp.cli_batch import dataset as dataset_command
 from primgrasp.cli_hand import hand as hand_command
 from primgrasp.cli_primitives import primitives as primitives_command
 from primgrasp.cli_view import gws, report, view, view_plan_result
@@ -346,6 +350,8 @@ app.command()(report)
 app.command()(gws)
 app.command(name="primitives")(primitives_command)
 app.command(name="hand")(hand_command)
+app.command(name="batch", cls=_OptionalRay)(batch_command)
+app.command(name="dataset")(dataset_command)
 
 
 if __name__ == "__main__":
