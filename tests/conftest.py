@@ -44,3 +44,40 @@ def graspit_data() -> Path:
     if not (GRASPIT_DATA / "objects.json").is_file():
         pytest.skip(f"GraspIt reference data not present at {GRASPIT_DATA}")
     return GRASPIT_DATA
+
+
+# A batch's inputs for tests/test_batch*.py: 20 procedural objects (scene files with their
+# primitive models, so that nothing is fitted) and a corrupt mesh, with cheap settings.
+BATCH_OBJECTS = 20
+BATCH_SETTINGS = {"hand": "parallel_jaw", "density": "coarse"}
+CORRUPT_OBJ = "v 0 0 0\nv 0.05 nan 0\nv 0 0.05 0\nf 1 2 3\n"
+
+
+@pytest.fixture(scope="session")
+def batch_inputs(tmp_path_factory: pytest.TempPathFactory) -> list[str]:
+    """The scene files of 20 procedural objects and a corrupt OBJ file, in that order."""
+    from primgrasp.examples import random_objects, write_scenes
+
+    folder = tmp_path_factory.mktemp("batch_inputs")
+    scenes = write_scenes(random_objects(BATCH_OBJECTS, seed=7), folder)
+    corrupt = folder / "corrupt.obj"
+    corrupt.write_text(CORRUPT_OBJ)
+    return [*map(str, scenes), str(corrupt)]
+
+
+@pytest.fixture(scope="session")
+def local_dataset(tmp_path_factory: pytest.TempPathFactory, batch_inputs: list[str]) -> Path:
+    """``batch_inputs`` batched on the local pool with 2 workers, uninterrupted."""
+    import primgrasp as pg
+
+    out = tmp_path_factory.mktemp("local") / "dataset"
+    pg.batch.run(batch_inputs, out, workers=2, **BATCH_SETTINGS)
+    return out
+
+
+def comparable(table):  # type: ignore[no-untyped-def]
+    """A dataset table without the columns that vary from run to run, in a fixed order."""
+    from primgrasp.batch import TIMING_COLUMNS
+
+    keep = [c for c in table.column_names if c not in TIMING_COLUMNS]
+    return table.select(keep).to_pylist()

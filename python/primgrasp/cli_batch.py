@@ -164,7 +164,7 @@ def dataset(
         "objects with grasps",
         "F-C rate",
     ):
-        t.add_column(col, justify="left" if col == "hand" else "right")
+        t.add_column(col, justify="left" if col == "hand" else "right", overflow="fold")
     for hand, h in sorted(s["by_hand"].items()):
         gpo = h["grasps_per_object"]
         t.add_row(
@@ -194,8 +194,8 @@ def dataset(
     console.print(t)
     if s["failures"]:
         t = Table(title=f"Failures ({len(s['failures'])})")
-        t.add_column("input")
-        t.add_column("error")
+        t.add_column("input", overflow="fold")
+        t.add_column("error", overflow="fold")
         for r in s["failures"]:
             t.add_row(escape(r["input"]), escape(r["error"]))
         console.print(t)
