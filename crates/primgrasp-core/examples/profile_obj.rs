@@ -1,6 +1,5 @@
 //! Profile a plan on an OBJ with a single cylinder primitive given on the command line:
 //! `cargo run --release --example profile_obj -- mesh.obj r h x y z`.
-use std::sync::atomic::AtomicUsize;
 
 use primgrasp_core::hand::barrett_bh8;
 use primgrasp_core::material::FrictionTable;
@@ -28,7 +27,7 @@ fn main() {
     let scene = Scene::isolated(barrett_bh8(), object, FrictionTable::default());
     for _ in 0..3 {
         let t0 = std::time::Instant::now();
-        let r = plan(&scene, &PlanOptions { threads: 1, ..Default::default() }, &AtomicUsize::new(0)).unwrap();
+        let r = plan(&scene, &PlanOptions { threads: 1, ..Default::default() }).unwrap();
         eprintln!("{:?} {:?}", r.summary.outcomes, t0.elapsed());
     }
 }

@@ -256,7 +256,7 @@ pub fn mesh_body(kind: BodyKind, mesh: std::sync::Arc<TriMesh>, solid: Option<st
 
 /// The 26 half-spaces `d . x <= max_p d . p` of the 26-DOP of `points`, for the unit
 /// directions `d` along `{-1, 0, 1}^3 \ {0}` (see [`dop26_vertices`]).
-pub fn dop26_planes(points: &[Pt3]) -> Vec<(Vec3, f64)> {
+pub(crate) fn dop26_planes(points: &[Pt3]) -> Vec<(Vec3, f64)> {
     let mut planes = Vec::with_capacity(26);
     for a in -1i32..=1 {
         for b in -1i32..=1 {
@@ -275,7 +275,7 @@ pub fn dop26_planes(points: &[Pt3]) -> Vec<(Vec3, f64)> {
 /// `d . x <= max_p d . p` for the directions `d` in `{-1, 0, 1}^3 \ {0}`. It contains the convex
 /// hull of the points (each half-space does), has at most 48 vertices, and exceeds a circle's
 /// hull by at most `r (1 / cos(22.5 deg) - 1)`, about 8 % of the radius.
-pub fn dop26_vertices(points: &[Pt3]) -> Vec<Pt3> {
+pub(crate) fn dop26_vertices(points: &[Pt3]) -> Vec<Pt3> {
     let planes = dop26_planes(points);
     let (dirs, h): (Vec<Vec3>, Vec<f64>) = planes.into_iter().unzip();
     let scale = h.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-12);

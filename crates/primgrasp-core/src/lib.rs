@@ -1,14 +1,4 @@
-//! primgrasp-core: automatic grasp planning with shape primitives.
-//!
-//! A modern implementation of Miller, Knoop, Christensen and Allen, "Automatic Grasp Planning
-//! Using Shape Primitives" (ICRA 2003). An object is modelled by a few shape primitives beside its
-//! real mesh; rules per primitive generate grasp starting poses and preshapes
-//! ([`primitives`]); each candidate is simulated with a Barrett hand on the real mesh
-//! ([`simulate`]); each grasp is scored by the Ferrari-Canny epsilon quality ([`quality`]).
-//! [`plan`] runs the whole pipeline over the candidates in parallel.
-//!
-//! Units are SI everywhere: metres, radians, kilograms. Quaternions are (w, x, y, z).
-//! Poses are [`nalgebra::Isometry3<f64>`] mapping local coordinates to the parent frame.
+#![doc = include_str!("../README.md")]
 
 pub mod arm;
 pub mod closing;
@@ -28,3 +18,12 @@ pub mod workcell;
 
 pub use nalgebra;
 pub use parry3d_f64 as parry;
+
+pub use hand::{barrett_bh8, parallel_jaw, HandModel, HandSpec, HandState, ParallelJawParams, Preshape};
+pub use material::FrictionTable;
+pub use object::GraspObject;
+pub use plan::{plan, plan_with, PlanError, PlanHooks, PlanOptions, PlanResult, PlanSummary, Scene};
+pub use primitives::{Candidate, Density, Primitive, PrimitiveShape};
+pub use quality::QualityMeasure;
+pub use simulate::{GraspState, Outcome, TrialResult};
+pub use workcell::{Obstacle, Workcell};

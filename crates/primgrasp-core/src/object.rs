@@ -34,11 +34,10 @@ pub struct GraspObject {
     pub mass: f64,
     /// Centre of gravity (m, object frame).
     pub cog: Pt3,
-    /// Largest distance from the CoG to any mesh vertex (m): the torque scale of the quality.
-    pub max_radius: f64,
-    /// The same mesh with oriented pseudo-normals, for inside/outside tests, when the mesh is
-    /// closed and consistently wound (`None` for open meshes, where "inside" is undefined).
-    pub solid: Option<Arc<TriMesh>>,
+    /// Largest distance from the CoG to any mesh vertex (m), derived: [`Self::max_radius`].
+    max_radius: f64,
+    /// The closed, oriented copy of the mesh, derived: [`Self::solid`].
+    solid: Option<Arc<TriMesh>>,
 }
 
 impl std::fmt::Debug for GraspObject {
@@ -85,6 +84,17 @@ impl GraspObject {
             .map(Arc::new);
         let mesh = TriMesh::with_flags(vertices, triangles, TriMeshFlags::empty()).map_err(|e| ObjectError::Mesh(e.to_string()))?;
         Ok(Self { name: name.to_owned(), mesh: Arc::new(mesh), primitives, material: material.to_owned(), mass, cog, max_radius, solid })
+    }
+
+    /// Largest distance from the CoG to any mesh vertex (m): the torque scale of the quality.
+    pub fn max_radius(&self) -> f64 {
+        self.max_radius
+    }
+
+    /// The same mesh with oriented pseudo-normals, for inside/outside tests, when the mesh is
+    /// closed and consistently wound (`None` for open meshes, where "inside" is undefined).
+    pub fn solid(&self) -> Option<&Arc<TriMesh>> {
+        self.solid.as_ref()
     }
 
     /// Radius of a sphere about the mesh's bounding-box centre that contains the mesh (m).

@@ -123,6 +123,7 @@ impl Default for PlanOptions {
 
 /// Why a plan could not run.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum PlanError {
     /// Bad sampling parameters.
     #[error(transparent)]
@@ -130,10 +131,23 @@ pub enum PlanError {
     /// A material pair missing from the friction table.
     #[error(transparent)]
     Material(#[from] UnknownMaterialPair),
-    /// A bad option.
-    #[error("invalid option {0}")]
-    Option(String),
-    /// The plan was cancelled before every candidate was tested ([`plan_cancellable`]).
+    /// An option outside the values it accepts.
+    #[error("invalid option {option}: expected {expected}, got {got}")]
+    BadOption {
+        /// The option's name (as in [`PlanOptions`]).
+        option: &'static str,
+        /// What it accepts.
+        expected: String,
+        /// What it was given.
+        got: String,
+    },
+    /// The worker threads could not be started.
+    #[error("invalid option threads: {reason}")]
+    ThreadPool {
+        /// The operating system's reason.
+        reason: String,
+    },
+    /// The plan was cancelled before every candidate was tested ([`PlanHooks::cancel`]).
     #[error("the plan was cancelled")]
     Cancelled,
     /// More candidates than [`PlanOptions::max_candidates`].
@@ -210,10 +224,11 @@ fn friction_lookup(scene: &Scene) -> Result<Vec<(LinkId, BodyKind, f64)>, Unknow
 pub fn candidates(scene: &Scene, options: &PlanOptions) -> Result<Vec<Candidate>, PlanError> {
     let n = scene.object.primitives.len();
     if !options.sampling_overrides.is_empty() && options.sampling_overrides.len() != n {
-        return Err(PlanError::Option(format!(
-            "sampling_overrides: expected {n} entries (one per primitive) or none, got {}",
-            options.sampling_overrides.len()
-        )));
+        return Err(PlanError::BadOption {
+            option: "sampling_overrides",
+            expected: format!("{n} entries (one per primitive) or none"),
+            got: options.sampling_overrides.len().to_string(),
+        });
     }
     let overrides = if options.sampling_overrides.is_empty() { vec![None; n] } else { options.sampling_overrides.clone() };
     let mut out = generate_all_with(&scene.object.primitives, options.density, &overrides, options.conventions)?;
@@ -227,39 +242,45 @@ pub fn candidates(scene: &Scene, options: &PlanOptions) -> Result<Vec<Candidate>
     Ok(out)
 }
 
-/// Plan grasps of `scene`: generate, test every candidate in parallel, rank. `progress` counts
-/// the candidates tested so far (for a progress bar polled from another thread).
-pub fn plan(scene: &Scene, options: &PlanOptions, progress: &AtomicUsize) -> Result<PlanResult, PlanError> {
-    plan_cancellable(scene, options, progress, &AtomicBool::new(false))
+/// What a running plan reports and obeys, both optional: a progress callback and a cancel flag.
+#[derive(Clone, Copy, Default)]
+pub struct PlanHooks<'a> {
+    /// Called after each tested candidate with the number tested so far (from the worker
+    /// threads, so it must be cheap and thread-safe: a progress bar's counter, for example).
+    pub progress: Option<&'a (dyn Fn(usize) + Sync)>,
+    /// Once set (from another thread: a Ctrl-C, a failed progress callback), no new candidate
+    /// starts and the plan returns [`PlanError::Cancelled`]. Candidates already running finish,
+    /// so the plan stops within about one candidate's time per thread.
+    pub cancel: Option<&'a AtomicBool>,
+}
+
+impl std::fmt::Debug for PlanHooks<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlanHooks").field("progress", &self.progress.is_some()).field("cancel", &self.cancel).finish()
+    }
+}
+
+/// Plan grasps of `scene`: generate, test every candidate in parallel, rank.
+pub fn plan(scene: &Scene, options: &PlanOptions) -> Result<PlanResult, PlanError> {
+    plan_with(scene, options, PlanHooks::default())
 }
 
 /// The most worker threads a plan accepts (`threads = 0` means one per core).
 pub const MAX_THREADS: usize = 1024;
 
-/// [`plan`], stopping early with [`PlanError::Cancelled`] once `cancel` is set (from another
-/// thread: a Ctrl-C, a failed progress callback). Candidates already running finish; no new one
-/// starts, so the plan stops within about one candidate's time per thread.
-pub fn plan_cancellable(
-    scene: &Scene,
-    options: &PlanOptions,
-    progress: &AtomicUsize,
-    cancel: &AtomicBool,
-) -> Result<PlanResult, PlanError> {
+/// [`plan`] with a progress callback and a cancel flag ([`PlanHooks`]).
+pub fn plan_with(scene: &Scene, options: &PlanOptions, hooks: PlanHooks<'_>) -> Result<PlanResult, PlanError> {
     let t0 = Instant::now();
     if options.threads > MAX_THREADS {
-        return Err(PlanError::Option(format!(
-            "threads: expected 0 (one per core) to {MAX_THREADS}, got {}",
-            options.threads
-        )));
+        return Err(PlanError::BadOption { option: "threads", expected: format!("0 (one per core) to {MAX_THREADS}"), got: options.threads.to_string() });
     }
     let edges = WrenchParams::MIN_EDGES..=WrenchParams::MAX_EDGES;
     if !edges.contains(&options.friction_edges) {
-        return Err(PlanError::Option(format!(
-            "friction_edges: expected {} to {}, got {}",
-            edges.start(),
-            edges.end(),
-            options.friction_edges
-        )));
+        return Err(PlanError::BadOption {
+            option: "friction_edges",
+            expected: format!("{} to {}", edges.start(), edges.end()),
+            got: options.friction_edges.to_string(),
+        });
     }
     let candidates = candidates(scene, options)?;
     if candidates.len() > options.max_candidates {
@@ -287,7 +308,7 @@ pub fn plan_cancellable(
         &scene.hand,
         &world,
         &friction,
-        WrenchParams::new(scene.object.cog, scene.object.max_radius).with_edges(options.friction_edges).with_tangents(
+        WrenchParams::new(scene.object.cog, scene.object.max_radius()).with_edges(options.friction_edges).with_tangents(
             match options.conventions {
                 Conventions::Paper => TangentRule::Basis,
                 Conventions::Graspit => TangentRule::Graspit,
@@ -297,12 +318,16 @@ pub fn plan_cancellable(
         sim,
         if scene.workcell.arm.is_some() { Some(&reach) } else { None },
     );
+    let tested = AtomicUsize::new(0);
     let run = |c: &Candidate| {
-        if cancel.load(Ordering::Relaxed) {
+        if hooks.cancel.is_some_and(|f| f.load(Ordering::Relaxed)) {
             return None;
         }
         let r = ctx.run(&c.hand_pose(), c.preshape);
-        progress.fetch_add(1, Ordering::Relaxed);
+        let n = tested.fetch_add(1, Ordering::Relaxed) + 1;
+        if let Some(progress) = hooks.progress {
+            progress(n);
+        }
         Some(r)
     };
     let pool = if options.threads == 1 {
@@ -312,7 +337,7 @@ pub fn plan_cancellable(
             rayon::ThreadPoolBuilder::new()
                 .num_threads(options.threads)
                 .build()
-                .map_err(|e| PlanError::Option(format!("threads: {e}")))?,
+                .map_err(|e| PlanError::ThreadPool { reason: e.to_string() })?,
         )
     };
     let mut trials: Vec<TrialResult> = Vec::with_capacity(candidates.len());

@@ -14,6 +14,26 @@ use crate::hand::Link;
 use crate::math::Pose;
 use crate::object::GraspObject;
 
+/// Why an obstacle could not be made.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum WorkcellError {
+    /// An obstacle mesh without triangles.
+    #[error("obstacle {name}: no triangles")]
+    NoTriangles {
+        /// The obstacle's name.
+        name: String,
+    },
+    /// An obstacle mesh the collision library refuses (the reason is its own).
+    #[error("obstacle {name}: {reason}")]
+    BadMesh {
+        /// The obstacle's name.
+        name: String,
+        /// Why the mesh was refused.
+        reason: String,
+    },
+}
+
 /// A static obstacle: a triangle mesh placed in the world.
 #[derive(Clone)]
 pub struct Obstacle {
@@ -37,9 +57,9 @@ impl std::fmt::Debug for Obstacle {
 
 impl Obstacle {
     /// An obstacle from vertices (m) and triangles, placed at `pose` in the world.
-    pub fn new(name: &str, vertices: Vec<crate::math::Pt3>, triangles: Vec<[u32; 3]>, pose: Pose, material: &str) -> Result<Self, String> {
+    pub fn new(name: &str, vertices: Vec<crate::math::Pt3>, triangles: Vec<[u32; 3]>, pose: Pose, material: &str) -> Result<Self, WorkcellError> {
         if triangles.is_empty() {
-            return Err(format!("obstacle {name}: no triangles"));
+            return Err(WorkcellError::NoTriangles { name: name.to_owned() });
         }
         let solid = crate::object::closed_and_oriented(&triangles)
             .then(|| {
@@ -52,7 +72,7 @@ impl Obstacle {
             })
             .flatten()
             .map(Arc::new);
-        let mesh = TriMesh::new(vertices, triangles).map_err(|e| format!("obstacle {name}: {e}"))?;
+        let mesh = TriMesh::new(vertices, triangles).map_err(|e| WorkcellError::BadMesh { name: name.to_owned(), reason: e.to_string() })?;
         Ok(Self { name: name.to_owned(), mesh: Arc::new(mesh), solid, pose, material: material.to_owned() })
     }
 }
@@ -73,7 +93,7 @@ impl Workcell {
     /// The bodies of the plan (object first, then the obstacles in order), in the object frame.
     pub fn world(&self, object: &GraspObject) -> World {
         let to_obj = self.object_pose.inverse();
-        let mut bodies: Vec<Body> = vec![mesh_body(BodyKind::Object, object.mesh.clone(), object.solid.clone(), Pose::identity())];
+        let mut bodies: Vec<Body> = vec![mesh_body(BodyKind::Object, object.mesh.clone(), object.solid().cloned(), Pose::identity())];
         for (i, o) in self.obstacles.iter().enumerate() {
             bodies.push(mesh_body(BodyKind::Obstacle(i), o.mesh.clone(), o.solid.clone(), to_obj * o.pose));
         }

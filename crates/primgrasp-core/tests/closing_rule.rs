@@ -19,7 +19,7 @@ fn world_with_box(size: [f64; 3], pose: Pose) -> World {
 }
 
 fn close(world: &World) -> (Vec<f64>, Vec<Stop>, f64) {
-    let hand = parallel_jaw(&ParallelJawParams::default());
+    let hand = parallel_jaw(&ParallelJawParams::default()).unwrap();
     let mu = |_: LinkId, _: BodyKind| 1.0;
     let settings = SimSettings::default();
     let c = TrialContext::new(&hand, world, &mu, WrenchParams::new(Pt3::origin(), 0.1), QualityMeasure::EpsilonL1, settings, None);

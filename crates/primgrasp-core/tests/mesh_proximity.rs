@@ -27,14 +27,14 @@ fn same_verdict_and_distance_as_the_unculled_query() {
     let mut rng = Rng(21);
     let meshes = [trimesh(common::cylinder_mesh(0.04, 0.1, 48)), trimesh(common::box_mesh([0.06, 0.2, 0.03]))];
     let pieces = [
-        ConvexPiece::aabb([-0.01, -0.005, 0.0], [0.01, 0.005, 0.05]),
+        ConvexPiece::aabb([-0.01, -0.005, 0.0], [0.01, 0.005, 0.05]).unwrap(),
         ConvexPiece::hull(&[
             Pt3::new(0.0, 0.0, 0.0),
             Pt3::new(0.02, 0.0, 0.0),
             Pt3::new(0.0, 0.015, 0.0),
             Pt3::new(0.0, 0.0, 0.04),
             Pt3::new(0.015, 0.01, 0.03),
-        ]),
+        ], &Pose::identity()).unwrap(),
     ];
     let mut counts = [0_usize; 3];
     for case in 0..4000 {
@@ -74,7 +74,7 @@ fn certified_distances_of_parallel_faces_are_exact_lower_bounds() {
     // error) and within the sampling error of it.
     let mut rng = Rng(5);
     let h = Vec3::new(0.011, 0.005, 0.0175);
-    let piece = ConvexPiece::aabb([-h.x, -h.y, -h.z], [h.x, h.y, h.z]);
+    let piece = ConvexPiece::aabb([-h.x, -h.y, -h.z], [h.x, h.y, h.z]).unwrap();
     let mut checked = 0;
     for case in 0..300 {
         let k = case % 3;

@@ -11,7 +11,7 @@ use primgrasp_core::simulate::Outcome;
 fn cylinder_plan_finds_force_closure_grasps() {
     let scene = common::cylinder_scene(0.04, 0.10, "glass");
     let t = std::time::Instant::now();
-    let r = plan(&scene, &PlanOptions { threads: 1, ..Default::default() }, &AtomicUsize::new(0)).unwrap();
+    let r = plan(&scene, &PlanOptions { threads: 1, ..Default::default() }).unwrap();
     eprintln!("{:?} in {:?}", r.summary, t.elapsed());
     for &i in r.ranking.iter().take(5) {
         let g = r.trials[i].grasp.as_ref().unwrap();
@@ -25,19 +25,20 @@ fn cylinder_plan_finds_force_closure_grasps() {
 
 #[test]
 fn a_cancelled_plan_stops_and_says_so() {
-    use primgrasp_core::plan::{plan_cancellable, PlanError};
+    use primgrasp_core::plan::{plan_with, PlanError, PlanHooks};
     use std::sync::atomic::{AtomicBool, Ordering};
     let scene = common::cylinder_scene(0.04, 0.10, "glass");
     for threads in [1, 2] {
         let options = PlanOptions { threads, ..Default::default() };
         // Cancelled before it starts: nothing is tested.
         let done = AtomicUsize::new(0);
-        let r = plan_cancellable(&scene, &options, &done, &AtomicBool::new(true));
+        let count = |n: usize| done.store(n, Ordering::Relaxed);
+        let r = plan_with(&scene, &options, PlanHooks { progress: Some(&count), cancel: Some(&AtomicBool::new(true)) });
         assert!(matches!(r, Err(PlanError::Cancelled)), "{threads} threads");
         assert_eq!(done.load(Ordering::Relaxed), 0);
         // Cancelled from another thread after a few candidates: it stops short of all. (A
         // watcher descheduled for the whole plan could miss it, so up to five tries.)
-        let total = plan(&scene, &options, &AtomicUsize::new(0)).unwrap().summary.tested;
+        let total = plan(&scene, &options).unwrap().summary.tested;
         let stopped_early = (0..5).any(|_| {
             let (done, cancel, returned) = (AtomicUsize::new(0), AtomicBool::new(false), AtomicBool::new(false));
             let r = std::thread::scope(|s| {
@@ -49,7 +50,8 @@ fn a_cancelled_plan_stops_and_says_so() {
                     }
                     cancel.store(true, Ordering::Relaxed);
                 });
-                let r = plan_cancellable(&scene, &options, &done, &cancel);
+                let count = |n: usize| done.store(n, Ordering::Relaxed);
+                let r = plan_with(&scene, &options, PlanHooks { progress: Some(&count), cancel: Some(&cancel) });
                 returned.store(true, Ordering::Relaxed);
                 r
             });
@@ -62,7 +64,7 @@ fn a_cancelled_plan_stops_and_says_so() {
 #[test]
 fn out_of_range_options_are_refused() {
     let scene = common::cylinder_scene(0.04, 0.10, "glass");
-    let run = |o: PlanOptions| plan(&scene, &o, &AtomicUsize::new(0)).unwrap_err().to_string();
+    let run = |o: PlanOptions| plan(&scene, &o).unwrap_err().to_string();
     let e = run(PlanOptions { friction_edges: 1025, ..Default::default() });
     assert!(e.contains("friction_edges: expected 3 to 1024, got 1025"), "{e}");
     let e = run(PlanOptions { friction_edges: 2, ..Default::default() });
@@ -94,7 +96,7 @@ fn the_arm_carries_the_palm_at_the_profile_mount() {
     scene.workcell.arm = Some(primgrasp_core::arm::puma560(Pose::translation(-0.45, 0.1, -0.3)));
     let mount = Pose::translation(0.0, 0.0, 0.03);
     scene.hand.mount = Some(mount);
-    let r = primgrasp_core::plan::plan(&scene, &Default::default(), &std::sync::atomic::AtomicUsize::new(0)).unwrap();
+    let r = primgrasp_core::plan::plan(&scene, &Default::default()).unwrap();
     let arm = scene.workcell.arm.as_ref().unwrap();
     let mut checked = 0;
     for t in &r.trials {
@@ -114,22 +116,22 @@ fn a_plan_over_the_candidate_limit_is_refused_with_an_estimate() {
     let scene = common::cylinder_scene(0.04, 0.10, "glass");
     let n = primgrasp_core::plan::candidates(&scene, &PlanOptions::default()).unwrap().len();
     let o = PlanOptions { threads: 2, max_candidates: n - 1, ..Default::default() };
-    let e = plan(&scene, &o, &AtomicUsize::new(0)).unwrap_err().to_string();
+    let e = plan(&scene, &o).unwrap_err().to_string();
     assert!(e.contains(&format!("the plan has {n} candidates, more than the limit of {}", n - 1)), "{e}");
     assert!(e.contains(" s on 2 threads and ") && e.contains(" MB of memory (estimate)") && e.contains(&format!("--max-candidates {n}")), "{e}");
     let o = PlanOptions { threads: 2, max_candidates: n, ..Default::default() };
-    assert_eq!(plan(&scene, &o, &AtomicUsize::new(0)).unwrap().trials.len(), n);
+    assert_eq!(plan(&scene, &o).unwrap().trials.len(), n);
 }
 
 #[test]
 fn only_the_first_rejected_grasps_are_kept_whatever_the_threads() {
     // A frictionless object: many candidates past the start are rejected with a closing.
     let scene = common::cylinder_scene(0.04, 0.10, "frictionless");
-    let full = plan(&scene, &PlanOptions { threads: 1, kept_rejected_grasps: usize::MAX, ..Default::default() }, &AtomicUsize::new(0)).unwrap();
+    let full = plan(&scene, &PlanOptions { threads: 1, kept_rejected_grasps: usize::MAX, ..Default::default() }).unwrap();
     let with_grasp: Vec<usize> = (0..full.trials.len()).filter(|&i| full.trials[i].outcome != Outcome::Ok && full.trials[i].grasp.is_some()).collect();
     assert!(with_grasp.len() > 3, "{:?}", full.summary);
     for threads in [1, 3] {
-        let r = plan(&scene, &PlanOptions { threads, kept_rejected_grasps: 3, ..Default::default() }, &AtomicUsize::new(0)).unwrap();
+        let r = plan(&scene, &PlanOptions { threads, kept_rejected_grasps: 3, ..Default::default() }).unwrap();
         for (i, (a, b)) in full.trials.iter().zip(&r.trials).enumerate() {
             assert_eq!((a.outcome, a.backoff_steps, a.approach_distance), (b.outcome, b.backoff_steps, b.approach_distance));
             let kept = a.outcome == Outcome::Ok || with_grasp[..3].contains(&i);

@@ -104,8 +104,8 @@ fn approach_stops_within_the_gap_of_the_object() {
 #[test]
 fn no_trial_ends_overlapping_the_object() {
     let scene = common::cylinder_scene(0.035, 0.12, "glass");
-    let r = primgrasp_core::plan::plan(&scene, &Default::default(), &std::sync::atomic::AtomicUsize::new(0)).unwrap();
-    let world = World { bodies: vec![mesh_body(BodyKind::Object, scene.object.mesh.clone(), scene.object.solid.clone(), Pose::identity())] };
+    let r = primgrasp_core::plan::plan(&scene, &Default::default()).unwrap();
+    let world = World { bodies: vec![mesh_body(BodyKind::Object, scene.object.mesh.clone(), scene.object.solid().cloned(), Pose::identity())] };
     let mu = |_: LinkId, _: BodyKind| 0.2;
     let c = ctx(&scene.hand, &world, &mu);
     let mut checked = 0;
@@ -123,7 +123,7 @@ fn plans_are_identical_for_any_thread_count() {
     let scene = common::box_scene([0.06, 0.05, 0.2], "plastic");
     let run = |threads| {
         let o = primgrasp_core::plan::PlanOptions { threads, ..Default::default() };
-        primgrasp_core::plan::plan(&scene, &o, &std::sync::atomic::AtomicUsize::new(0)).unwrap()
+        primgrasp_core::plan::plan(&scene, &o).unwrap()
     };
     let (a, b) = (run(1), run(3));
     assert_eq!(a.ranking, b.ranking);

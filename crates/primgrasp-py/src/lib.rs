@@ -54,7 +54,7 @@ fn build_workcell(object_pose: Option<([f64; 3], [f64; 4])>, obstacles: Vec<Obst
         let verts = vertices_from(&v, &format!("obstacles[{i}].vertices"))?;
         let faces = triangles_from(&t, verts.len(), &format!("obstacles[{i}].triangles"))?;
         let pose = pose_arg(p, q, &format!("obstacles[{i}]"))?;
-        w.obstacles.push(Obstacle::new(&name, verts, faces, pose, &material).map_err(value_error)?);
+        w.obstacles.push(Obstacle::new(&name, verts, faces, pose, &material).map_err(|e| value_error(e.to_string()))?);
     }
     if let Some((name, p, q)) = arm {
         if name != "puma560" {
@@ -466,8 +466,7 @@ fn builtin_hand(name: &str, params: Option<std::collections::HashMap<String, Vec
                 }
             }
         }
-        p.validate().map_err(value_error)?;
-        return Ok(PyHand { model: Arc::new(parallel_jaw(&p)) });
+        return Ok(PyHand { model: Arc::new(parallel_jaw(&p).map_err(|e| value_error(e.to_string()))?) });
     }
     if !params.is_empty() {
         return Err(value_error(format!("hand {name:?} takes no parameters")));
@@ -550,7 +549,10 @@ fn plan<'py>(
     let cancel = Arc::new(AtomicBool::new(false));
     let worker = {
         let (scene, counter, cancel, options) = (scene.clone(), counter.clone(), cancel.clone(), options.clone());
-        std::thread::spawn(move || core_plan::plan_cancellable(&scene, &options, &counter, &cancel))
+        std::thread::spawn(move || {
+            let progress = |n: usize| counter.store(n, Ordering::Relaxed);
+            core_plan::plan_with(&scene, &options, core_plan::PlanHooks { progress: Some(&progress), cancel: Some(&cancel) })
+        })
     };
     let mut reported = usize::MAX;
     while !worker.is_finished() {

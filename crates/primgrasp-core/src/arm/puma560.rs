@@ -155,7 +155,7 @@ fn octagon(radius: f64, axes: [usize; 3], lo: f64, hi: f64) -> ConvexPiece {
             pts.push(Pt3::from(p));
         }
     }
-    ConvexPiece::hull(&pts)
+    ConvexPiece::hull(&pts, &Pose::identity()).expect("the built-in link's points span a volume")
 }
 
 /// A hull of two rectangles: at `w = w0` spanning `±h0` on axis `u` (offset `c0`), at `w = w1`
@@ -174,7 +174,7 @@ fn taper(axes: [usize; 3], w0: f64, c0: f64, h0: f64, w1: f64, c1: f64, h1: f64,
             }
         }
     }
-    ConvexPiece::hull(&pts)
+    ConvexPiece::hull(&pts, &Pose::identity()).expect("the built-in link's points span a volume")
 }
 
 fn links() -> Vec<Link> {
@@ -185,7 +185,7 @@ fn links() -> Vec<Link> {
         // Frame 0: z up, origin at the shoulder.
         link(
             "pedestal",
-            vec![octagon(0.1, [0, 1, 2], -h + 0.03, -0.13), ConvexPiece::aabb([-0.2, -0.2, -h], [0.2, 0.2, -h + 0.03])],
+            vec![octagon(0.1, [0, 1, 2], -h + 0.03, -0.13), ConvexPiece::aabb([-0.2, -0.2, -h], [0.2, 0.2, -h + 0.03]).expect("positive extents")],
         ),
         // Frame 1: y1 up (the column axis), z1 the shoulder axis.
         link("trunk", vec![octagon(0.1, [0, 2, 1], -0.13, 0.10)]),
@@ -196,9 +196,9 @@ fn links() -> Vec<Link> {
         // -/+ 0.045 is the plane of motion), the elbow axis at x3 = -a3.
         link("forearm", vec![taper([0, 1, 2], -0.10, -0.01, 0.06, 0.37, 0.0, 0.04, -0.045, 0.045)]),
         // Frame 4: origin at the wrist centre, y4 along the forearm, z4 the joint-5 axis.
-        link("wrist_housing", vec![ConvexPiece::aabb([-0.04, -0.065, -0.045], [0.04, 0.02, 0.045])]),
+        link("wrist_housing", vec![ConvexPiece::aabb([-0.04, -0.065, -0.045], [0.04, 0.02, 0.045]).expect("positive extents")]),
         // Frame 5: z5 the joint-6 axis (toward the flange), y5 = -z4.
-        link("wrist", vec![ConvexPiece::aabb([-0.035, -0.035, -0.03], [0.035, 0.035, 0.055])]),
+        link("wrist", vec![ConvexPiece::aabb([-0.035, -0.035, -0.03], [0.035, 0.035, 0.055]).expect("positive extents")]),
         // Frame 6: the flange; the palm (at z = 0.17505) extends down to z = 0.0922.
         link("flange", vec![octagon(0.04, [0, 1, 2], 0.055, 0.092)]),
     ]

@@ -40,7 +40,7 @@ pub const DEFAULT_MATERIAL: &str = "plastic";
 pub const NAME: &str = "barrett_bh8";
 
 fn box_mm(min: [f64; 3], max: [f64; 3]) -> ConvexPiece {
-    ConvexPiece::aabb(min.map(mm), max.map(mm))
+    ConvexPiece::aabb(min.map(mm), max.map(mm)).expect("the built-in boxes have positive extents")
 }
 
 fn link(name: String, pieces: Vec<ConvexPiece>) -> Link {
@@ -86,7 +86,7 @@ fn distal(name: &str) -> Link {
     let pieces = vec![
         box_mm([-65.5, -9.1, -11.5], [-42.75, 10.7, 11.5]),
         box_mm([-42.75, -9.1, -11.5], [-20.0, 10.7, 11.5]),
-        ConvexPiece::hull(&tip),
+        ConvexPiece::hull(&tip, &Pose::identity()).expect("the fingertip's 8 corners span a volume"),
     ];
     link(format!("{name}.distal"), pieces)
 }

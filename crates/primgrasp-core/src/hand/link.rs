@@ -72,10 +72,12 @@ impl std::fmt::Debug for ConvexPiece {
 
 impl ConvexPiece {
     /// An axis-aligned box spanning `min..max` in the link frame (metres).
-    pub fn aabb(min: [f64; 3], max: [f64; 3]) -> Self {
+    pub fn aabb(min: [f64; 3], max: [f64; 3]) -> Result<Self, PieceError> {
         let half = Vec3::new(max[0] - min[0], max[1] - min[1], max[2] - min[2]) * 0.5;
         let centre = Vec3::new(min[0] + max[0], min[1] + max[1], min[2] + max[2]) * 0.5;
-        assert!(half.min() > 0.0, "a box piece needs positive extents");
+        for k in 0..3 {
+            positive("extent", 2.0 * half[k])?;
+        }
         let mut vertices = Vec::with_capacity(8);
         for i in 0..8 {
             let s = Vec3::new(
@@ -86,16 +88,11 @@ impl ConvexPiece {
             vertices.push(Pt3::from(centre + half.component_mul(&s)));
         }
         let inside = vertices[0];
-        Self { local: Pose::translation(centre.x, centre.y, centre.z), shape: SharedShape(Arc::new(Cuboid::new(half))), vertices, inside }
-    }
-
-    /// The convex hull of `points` (link frame, metres).
-    pub fn hull(points: &[Pt3]) -> Self {
-        Self::try_hull(points, &Pose::identity()).expect("a hull piece needs a non-degenerate point set")
+        Ok(Self { local: Pose::translation(centre.x, centre.y, centre.z), shape: SharedShape(Arc::new(Cuboid::new(half))), vertices, inside })
     }
 
     /// The convex hull of `points` (piece frame, metres) placed by `pose` in the link frame.
-    pub fn try_hull(points: &[Pt3], pose: &Pose) -> Result<Self, PieceError> {
+    pub fn hull(points: &[Pt3], pose: &Pose) -> Result<Self, PieceError> {
         if points.len() < 4 || points.iter().any(|p| !p.coords.iter().all(|c| c.is_finite())) {
             return Err(PieceError::DegenerateHull);
         }

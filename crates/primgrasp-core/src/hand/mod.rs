@@ -13,7 +13,7 @@ pub use barrett::barrett_bh8;
 pub use joint::{Joint, JointMotion};
 pub use link::{ConvexPiece, Link, PieceError};
 pub use model::{Dof, HandModel, HandState, LinkId};
-pub use parallel_jaw::{parallel_jaw, ParallelJawParams};
+pub use parallel_jaw::{parallel_jaw, ParallelJawParams, ParamError};
 pub use preshape::Preshape;
 pub use spec::{HandError, HandSpec};
 
@@ -24,7 +24,7 @@ pub const BUILTIN_HANDS: [&str; 2] = [barrett::NAME, parallel_jaw::NAME];
 pub fn builtin(name: &str) -> Option<HandModel> {
     match name {
         barrett::NAME => Some(barrett_bh8()),
-        parallel_jaw::NAME => Some(parallel_jaw(&ParallelJawParams::default())),
+        parallel_jaw::NAME => parallel_jaw(&ParallelJawParams::default()).ok(),
         _ => None,
     }
 }

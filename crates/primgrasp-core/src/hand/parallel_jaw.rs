@@ -22,6 +22,16 @@ use crate::math::Pose;
 /// The name of the built-in parallel-jaw gripper.
 pub const NAME: &str = "parallel_jaw";
 
+/// A parameter of the gripper outside its range.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{field}: {reason}")]
+pub struct ParamError {
+    /// The parameter's name (`stroke`, `palm_size[1]`, ...).
+    pub field: &'static str,
+    /// What was expected and what was given.
+    pub reason: String,
+}
+
 /// The sizes of the gripper (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ParallelJawParams {
@@ -47,7 +57,7 @@ impl Default for ParallelJawParams {
 
 impl ParallelJawParams {
     /// Check every size: finite, positive, and a pad no longer than its finger.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ParamError> {
         let named = [
             ("stroke", self.stroke),
             ("finger_length", self.finger_length),
@@ -60,35 +70,34 @@ impl ParallelJawParams {
         ];
         for (n, v) in named {
             if !(v.is_finite() && v > 0.0 && v < 10.0) {
-                return Err(format!("{n}: expected a size in (0, 10) m, got {v}"));
+                return Err(ParamError { field: n, reason: format!("expected a size in (0, 10) m, got {v}") });
             }
         }
         if self.pad_length > self.finger_length {
-            return Err(format!("pad_length: expected at most finger_length ({}), got {}", self.finger_length, self.pad_length));
+            return Err(ParamError { field: "pad_length", reason: format!("expected at most finger_length ({}), got {}", self.finger_length, self.pad_length) });
         }
         Ok(())
     }
 }
 
-fn aabb(min: [f64; 3], max: [f64; 3]) -> ConvexPiece {
-    ConvexPiece::aabb(min, max)
-}
-
-fn finger(name: &str, p: &ParallelJawParams) -> Link {
+fn finger(name: &str, p: &ParallelJawParams) -> Result<Link, ParamError> {
+    let aabb = |min, max| ConvexPiece::aabb(min, max).map_err(|e| ParamError { field: "finger", reason: e.to_string() });
     let w = p.pad_width / 2.0;
     let t = p.finger_thickness;
     let stem_top = p.finger_length - p.pad_length;
-    let mut pieces = vec![aabb([-w, 0.0, stem_top], [w, t, p.finger_length])];
+    let mut pieces = vec![aabb([-w, 0.0, stem_top], [w, t, p.finger_length])?];
     if stem_top > 1e-6 {
-        pieces.insert(0, aabb([-w, 0.002_f64.min(t / 2.0), 0.0], [w, t, stem_top]));
+        pieces.insert(0, aabb([-w, 0.002_f64.min(t / 2.0), 0.0], [w, t, stem_top])?);
     }
-    Link { name: name.to_owned(), pieces, material: "rubber".to_owned() }
+    Ok(Link { name: name.to_owned(), pieces, material: "rubber".to_owned() })
 }
 
-/// The gripper with sizes `p` (assumed valid: [`ParallelJawParams::validate`]).
-pub fn parallel_jaw(p: &ParallelJawParams) -> HandModel {
+/// The gripper with sizes `p`, checked first ([`ParallelJawParams::validate`]).
+pub fn parallel_jaw(p: &ParallelJawParams) -> Result<HandModel, ParamError> {
+    p.validate()?;
     let [px, py, pz] = p.palm_size;
-    let palm = Link { name: "palm".to_owned(), pieces: vec![aabb([-px / 2.0, -py / 2.0, -pz], [px / 2.0, py / 2.0, 0.0])], material: "plastic".to_owned() };
+    let palm_box = ConvexPiece::aabb([-px / 2.0, -py / 2.0, -pz], [px / 2.0, py / 2.0, 0.0]).map_err(|e| ParamError { field: "palm_size", reason: e.to_string() })?;
+    let palm = Link { name: "palm".to_owned(), pieces: vec![palm_box], material: "plastic".to_owned() };
     let half = p.stroke / 2.0;
     let jaw = |name: &str, child: usize, origin: Option<Pose>, scale: f64| Joint {
         name: name.to_owned(),
@@ -105,13 +114,13 @@ pub fn parallel_jaw(p: &ParallelJawParams) -> HandModel {
     };
     let turned = Pose::rotation(nalgebra::Vector3::z() * std::f64::consts::PI);
     let joints = vec![jaw("left_jaw", 1, None, 1.0), jaw("right_jaw", 2, Some(turned), 1.0)];
-    let links = vec![palm, finger("left_finger", p), finger("right_finger", p)];
+    let links = vec![palm, finger("left_finger", p)?, finger("right_finger", p)?];
     let dofs = vec![Dof { name: "opening".to_owned(), close_speed: -1.0 }];
     let open = HandState { q: vec![half, half] };
     let mut preshapes: [Option<HandState>; 4] = [None, None, None, None];
     preshapes[Preshape::Cylindrical.index()] = Some(open.clone());
     preshapes[Preshape::Spherical.index()] = Some(open);
-    HandModel::from_parts(NAME.to_owned(), format!("builtin:{NAME}"), links, joints, dofs, None, preshapes, Vec::new())
+    Ok(HandModel::from_parts(NAME.to_owned(), format!("builtin:{NAME}"), links, joints, dofs, None, preshapes, Vec::new()))
 }
 
 #[cfg(test)]
@@ -121,7 +130,7 @@ mod tests {
     #[test]
     fn open_pads_are_a_stroke_apart_and_the_jaws_mirror() {
         let p = ParallelJawParams::default();
-        let hand = parallel_jaw(&p);
+        let hand = parallel_jaw(&p).unwrap();
         let open = hand.open_state(Preshape::Cylindrical).clone();
         let poses = hand.link_poses(&open);
         // The pad's inner face lies at the link frame's y = 0: +q for the left, -q for the right.
@@ -139,8 +148,8 @@ mod tests {
     #[test]
     fn bad_sizes_are_refused_by_name() {
         let p = ParallelJawParams { pad_length: 0.1, ..Default::default() };
-        assert!(p.validate().unwrap_err().starts_with("pad_length"));
+        assert!(p.validate().unwrap_err().field == "pad_length");
         let p = ParallelJawParams { stroke: f64::NAN, ..Default::default() };
-        assert!(p.validate().unwrap_err().starts_with("stroke"));
+        assert!(p.validate().unwrap_err().field == "stroke");
     }
 }

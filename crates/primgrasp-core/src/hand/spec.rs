@@ -559,7 +559,7 @@ fn compile_piece(p: &PieceSpec, field: &str) -> Result<ConvexPiece, HandError> {
                 return err(format!("{field}.vertices"), "expected at most 100000 points");
             }
             let pts: Vec<Pt3> = vertices.iter().map(|v| Pt3::from(*v)).collect();
-            ConvexPiece::try_hull(&pts, &pose(ps)?).map_err(bad)
+            ConvexPiece::hull(&pts, &pose(ps)?).map_err(bad)
         }
     }
 }
