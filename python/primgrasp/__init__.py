@@ -10,7 +10,7 @@ Units are SI (metres, radians, kilograms); quaternions are (w, x, y, z).
 from primgrasp import quality
 from primgrasp._core import __version__
 from primgrasp.api import generate_candidates, plan
-from primgrasp.hands import BUILTIN_HANDS, Hand, HandError, load_hand
+from primgrasp.hands import BUILTIN_HANDS, Hand, HandError, builtin_hand, load_hand
 from primgrasp.results import (
     SCHEMA_VERSION,
     CandidateResult,
@@ -33,6 +33,7 @@ from primgrasp.scene import (
     load_scene,
     scene_from_dict,
 )
+from primgrasp.validate import validate
 
 __all__ = [
     "BUILTIN_HANDS",
@@ -52,6 +53,7 @@ __all__ = [
     "Scene",
     "SceneError",
     "__version__",
+    "builtin_hand",
     "example_scene",
     "generate_candidates",
     "load_hand",
@@ -61,4 +63,5 @@ __all__ = [
     "plan",
     "quality",
     "scene_from_dict",
+    "validate",
 ]

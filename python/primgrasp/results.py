@@ -58,9 +58,14 @@ class Grasp:
     backoff_steps: int
     link_poses: dict[str, tuple[tuple[float, ...], tuple[float, ...]]]
     arm_joints: tuple[float, ...] | None = None
+    validation: dict[str, Any] | None = None
+    """The physics check's verdict (``primgrasp.validate``): ``held``, ``reason``, ``margin``,
+    ``squeeze`` and each push's ``displacement`` (m) and ``rotation`` (rad); None when not
+    validated."""
 
     def to_dict(self) -> dict[str, Any]:
         """The schema form of this grasp."""
+        extra = {} if self.validation is None else {"validation": self.validation}
         return {
             "candidate": self.candidate,
             "quality": self.quality,
@@ -82,6 +87,7 @@ class Grasp:
                 k: {"position": list(p), "wxyz": list(q)} for k, (p, q) in self.link_poses.items()
             },
             "arm_joints": None if self.arm_joints is None else list(self.arm_joints),
+            **extra,
         }
 
 
@@ -141,10 +147,19 @@ class PlanResult:
     candidates: tuple[CandidateResult, ...]
     summary: PlanSummary
     scene: dict[str, Any]
+    validation: dict[str, Any] | None = None
+    """The physics check of the grasps (``primgrasp.validate``): ``protocol`` (every
+    parameter), ``validated``, ``held``, ``pass_rate``, ``seconds``; None when not validated."""
 
     def to_dict(self) -> dict[str, Any]:
         """The whole result in the versioned JSON schema."""
         s = self.summary
+        v = self.validation
+        passed = (
+            {}
+            if v is None
+            else {"validated": v["validated"], "held": v["held"], "pass_rate": v["pass_rate"]}
+        )
         return {
             "schema_version": SCHEMA_VERSION,
             "summary": {
@@ -153,8 +168,10 @@ class PlanResult:
                 "seconds": s.seconds,
                 "seconds_per_force_closure": s.seconds_per_force_closure,
                 "outcomes": dict(s.outcomes),
+                **passed,
             },
             "scene": self.scene,
+            **({} if v is None else {"validation": v}),
             "grasps": [g.to_dict() for g in self.grasps],
             "candidates": [c.to_dict() for c in self.candidates],
         }
@@ -185,6 +202,7 @@ def _grasp_from(d: dict[str, Any], index: int, outcome: str, backoff: int) -> Gr
             k: (_t(v["position"]), _t(v["wxyz"])) for k, v in d.get("link_poses", {}).items()
         },
         arm_joints=None if d.get("arm_joints") is None else _t(d["arm_joints"]),
+        validation=d.get("validation"),
     )
 
 
@@ -319,6 +337,9 @@ class _Check:
             )
         poses = self.mapping(g.get("link_poses", {}), f"{where}.link_poses")
         arm = g.get("arm_joints")
+        verdict = g.get("validation")
+        if verdict is not None:
+            verdict = self.verdict(verdict, f"{where}.validation")
         return Grasp(
             candidate=index,
             quality=quality,
@@ -335,7 +356,23 @@ class _Check:
                 self.number(x, f"{where}.arm_joints[{i}]")
                 for i, x in enumerate(self.seq(arm, f"{where}.arm_joints"))
             ),
+            validation=verdict,
         )
+
+    def verdict(self, v: Any, where: str) -> dict[str, Any]:
+        """A grasp's ``validation``: ``held`` a bool, the numbers finite, each push named."""
+        m = self.mapping(v, where)
+        if not isinstance(self.field(m, "held", where), bool):
+            raise self.fail(f"{where}.held", f"expected true or false, got {excerpt(m['held'])}")
+        self.text(self.field(m, "reason", where), f"{where}.reason")
+        self.number(self.field(m, "margin", where), f"{where}.margin")
+        for i, q in enumerate(self.seq(self.field(m, "pushes", where), f"{where}.pushes")):
+            w = f"{where}.pushes[{i}]"
+            q = self.mapping(q, w)
+            self.text(self.field(q, "direction", w), f"{w}.direction")
+            for key in ("displacement", "rotation"):
+                self.number(self.field(q, key, w), f"{w}.{key}", low=0.0)
+        return m
 
     def candidate(self, d: Any, where: str) -> CandidateResult:
         c = self.mapping(d, where)
@@ -457,7 +494,13 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
         },
     )
     scene = ck.scene(top.get("scene", {}))
-    return PlanResult(tuple(grasps), tuple(cands), summary, scene)
+    validation = top.get("validation")
+    if validation is not None:
+        vm = ck.mapping(validation, "validation")
+        ck.mapping(ck.field(vm, "protocol", "validation"), "validation.protocol")
+        ck.count(ck.field(vm, "validated", "validation"), "validation.validated")
+        ck.count(ck.field(vm, "held", "validation"), "validation.held")
+    return PlanResult(tuple(grasps), tuple(cands), summary, scene, validation)
 
 
 def load_results(path: str | Path) -> PlanResult:
