@@ -24,6 +24,8 @@ from primgrasp.api import generate_candidates
 from primgrasp.api import plan as run_plan
 from primgrasp.cli_hand import hand as hand_command
 from primgrasp.cli_primitives import primitives as primitives_command
+from primgrasp.cli_validate import RANK_BY, export_mjcf, rank_by_held, run_validation
+from primgrasp.cli_validate import validate_command as validate_command
 from primgrasp.cli_view import gws, report, view, view_plan_result
 from primgrasp.examples import EXAMPLES
 from primgrasp.excerpt import excerpt
@@ -110,16 +112,26 @@ def summary_table(result: PlanResult, name: str) -> Table:
     s = result.summary
     hand = result.scene.get("hand", {}).get("name", "barrett_bh8") if result.scene else ""
     t = Table(title=f"Planner performance (paper Table 1), hand {hand}")
-    for col in ("object", "tested grasps", "found F-C grasps", "time", "time / F-C grasp"):
+    v = result.validation
+    cols = ["object", "tested grasps", "found F-C grasps", "time", "time / F-C grasp"]
+    if v is not None:
+        cols.append(f"held ({v['protocol'].get('name', '?')})")
+    for col in cols:
         t.add_column(col, justify="right" if col != "object" else "left")
     per = s.seconds_per_force_closure
-    t.add_row(
+    row = [
         name,
         str(s.tested),
         str(s.force_closure),
         f"{s.seconds * 1e3:.1f} ms",
         f"{per * 1e3:.2f} ms" if per is not None else "-",
-    )
+    ]
+    if v is not None:
+        rate = v.get("pass_rate")
+        row.append(
+            f"{v['held']}/{v['validated']}" + (f" ({100 * rate:.0f} %)" if rate is not None else "")
+        )
+    t.add_row(*row)
     return t
 
 
@@ -136,6 +148,9 @@ def outcomes_table(result: PlanResult) -> Table:
 def grasps_table(result: PlanResult, top: int) -> Table:
     """The best grasps, in order of quality (the measure the plan ranked by)."""
     measure = result.scene.get("quality", "epsilon_l1")
+    if result.validation and result.validation.get("rank_by") == "held":
+        measure = f"held, then {measure}"
+    validated = any(g.validation is not None for g in result.grasps[:top])
     # Borderless columns, so that every value fits 80 columns (a pipe, a log file) uncut.
     t = Table(
         title=f"Top {min(top, len(result.grasps))} grasps by {measure}",
@@ -143,13 +158,16 @@ def grasps_table(result: PlanResult, top: int) -> Table:
         pad_edge=False,
         collapse_padding=True,
     )
-    for col in ("#", "quality", "cand.", "preshape", "position [m]", "contacts", "back-off"):
+    cols = ["#", "quality", "cand.", "preshape", "position [m]", "contacts", "back-off"]
+    if validated:
+        cols.append("held")
+    for col in cols:
         # (escaped: "[m]" would otherwise be read as rich markup and vanish)
         t.add_column(escape(col), justify="left" if col == "preshape" else "right", no_wrap=True)
     for i, g in enumerate(result.grasps[:top]):
         c = result.candidates[g.candidate]
         pos = " ".join(f"{x:+.3f}" for x in g.position)
-        t.add_row(
+        row = [
             str(i + 1),
             f"{g.quality:.4f}",
             str(g.candidate),
@@ -157,8 +175,18 @@ def grasps_table(result: PlanResult, top: int) -> Table:
             pos,
             str(len(g.contacts)),
             str(g.backoff_steps),
-        )
+        ]
+        if validated:
+            row.append(verdict_text(g.validation))
+        t.add_row(*row)
     return t
+
+
+def verdict_text(v: dict | None) -> str:
+    """A grasp's verdict in a few characters: ``yes``, ``no (moved)``, ``-`` (not validated)."""
+    if v is None:
+        return "-"
+    return "yes" if v.get("held") else f"no ({v.get('reason', '?')})"
 
 
 def _check_conventions(conventions: str | None) -> None:
@@ -211,8 +239,19 @@ def plan(
         int,
         typer.Option(help="Refuse plans with more candidates (the refusal gives an estimate)."),
     ] = DEFAULT_MAX_CANDIDATES,
+    validate: Annotated[
+        bool, typer.Option("--validate", help="Then simulate the --top grasps in MuJoCo.")
+    ] = False,
+    protocol: Annotated[str, typer.Option(help="With --validate: standard or hard.")] = "standard",
+    rank_by: Annotated[
+        str, typer.Option(help=f"Ranking: {', '.join(RANK_BY)} (held needs --validate).")
+    ] = "quality",
 ) -> None:
     """Plan grasps of an object: generate candidates, test each, rank by epsilon quality."""
+    if rank_by not in RANK_BY:
+        raise _fail(f"--rank-by: expected one of {', '.join(RANK_BY)}, got {excerpt(rank_by)}")
+    if rank_by == "held" and not validate:
+        raise _fail("--rank-by held: needs --validate")
     if density is not None and density not in DENSITIES:
         raise _fail(f"--density: expected one of {', '.join(DENSITIES)}, got {excerpt(density)}")
     _check_conventions(conventions)
@@ -263,6 +302,10 @@ def plan(
             )
         except (SceneError, ValueError) as e:
             raise _fail(str(e)) from e
+    if validate:
+        result = run_validation(result, top=top, protocol=protocol, workers=threads, quiet=quiet)
+        if rank_by == "held":
+            result = rank_by_held(result)
     console.print(summary_table(result, scene.object.name))
     console.print(outcomes_table(result))
     if top:
@@ -346,6 +389,8 @@ app.command()(report)
 app.command()(gws)
 app.command(name="primitives")(primitives_command)
 app.command(name="hand")(hand_command)
+app.command(name="validate")(validate_command)
+app.command(name="export-mjcf")(export_mjcf)
 
 
 if __name__ == "__main__":

@@ -466,6 +466,8 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
         for i, c in enumerate(ck.seq(ck.field(top, "candidates", ""), "candidates"))
     ]
     grasps: list[Grasp] = []
+    validation = top.get("validation")
+    by_held = isinstance(validation, dict) and validation.get("rank_by") == "held"
     for i, g in enumerate(ck.seq(ck.field(top, "grasps", ""), "grasps")):
         where = f"grasps[{i}]"
         gm = ck.mapping(g, where)
@@ -475,7 +477,13 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
         outcome = ck.outcome(ck.field(gm, "outcome", where), f"{where}.outcome")
         backoff = ck.count(ck.field(gm, "backoff_steps", where), f"{where}.backoff_steps")
         grasp = ck.grasp(gm, where, index, outcome, backoff)
-        if grasps and grasp.quality > grasps[-1].quality:
+        if by_held and grasps and _held(grasp) != _held(grasps[-1]):
+            if _held(grasp):
+                raise ck.fail(
+                    f"{where}.validation.held",
+                    "a held grasp after one that did not hold: validation.rank_by is held",
+                )
+        elif grasps and grasp.quality > grasps[-1].quality:
             raise ck.fail(
                 f"{where}.quality",
                 f"{grasp.quality:g} is above grasps[{i - 1}]'s {grasps[-1].quality:g}: the"
@@ -494,13 +502,16 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
         },
     )
     scene = ck.scene(top.get("scene", {}))
-    validation = top.get("validation")
     if validation is not None:
         vm = ck.mapping(validation, "validation")
         ck.mapping(ck.field(vm, "protocol", "validation"), "validation.protocol")
         ck.count(ck.field(vm, "validated", "validation"), "validation.validated")
         ck.count(ck.field(vm, "held", "validation"), "validation.held")
     return PlanResult(tuple(grasps), tuple(cands), summary, scene, validation)
+
+
+def _held(g: Grasp) -> bool:
+    return bool(g.validation and g.validation.get("held"))
 
 
 def load_results(path: str | Path) -> PlanResult:

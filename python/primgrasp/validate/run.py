@@ -1,8 +1,10 @@
 """``validate``: simulate a result's grasps and write the verdicts into it.
 
-Grasps run on worker threads, each with its own ``MjData`` on one shared ``MjModel`` (MuJoCo
-releases the GIL inside ``mj_step``, MuJoCo docs, "Python bindings"); a grasp's simulation
-reads nothing another grasp writes, so the verdicts are the same for any worker count.
+Each grasp is simulated in the model compiled from exactly the MJCF text ``export-mjcf``
+writes for it (about 10 ms a compile), so an exported scene gives the very same numbers.
+Grasps run on worker threads (MuJoCo releases the GIL inside ``mj_step``); a grasp's
+simulation reads nothing another grasp writes, so the verdicts are the same for any worker
+count.
 """
 
 from __future__ import annotations
@@ -57,15 +59,12 @@ def validate_grasps(
     """The verdict of each of ``grasps`` (in order) in ``setup``'s scene."""
     import mujoco
 
-    model = mujoco.MjModel.from_xml_string(setup.xml)
-    local = threading.local()
     lock = threading.Lock()
     done = [0]
 
     def one(g: Grasp) -> Verdict:
-        if not hasattr(local, "data"):
-            local.data = mujoco.MjData(model)
-        v = _simulate(setup, model, local.data, g)
+        model = mujoco.MjModel.from_xml_string(setup.grasp_xml(g))
+        v = _simulate(setup, model, mujoco.MjData(model), g)
         if progress is not None:
             with lock:
                 done[0] += 1
