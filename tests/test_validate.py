@@ -211,3 +211,11 @@ def test_cli_validate_and_export(tmp_path: Path) -> None:
     assert out.exit_code == 2 and "--protocol" in out.output
     out = runner.invoke(app, ["export-mjcf", str(res), "--rank", "99"])
     assert out.exit_code == 2 and "--rank" in out.output
+
+
+def test_viewer_and_report_label_show_the_verdict(pinch: pg.PlanResult) -> None:
+    from primgrasp.viewer.model import grasp_label
+
+    assert "held" not in grasp_label(pinch, 0)
+    v = validate(_with_friction(pinch, 1.0), workers=1)
+    assert grasp_label(v, 0).endswith("held: yes")

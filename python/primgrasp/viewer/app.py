@@ -326,6 +326,7 @@ class GraspViewer:
                 f"{len(g.contacts)} contacts on: {', '.join(links) or '-'}",
                 "",
                 f"joints: {joints}",
+                *_verdict_lines(g.validation),
             ]
         )
 
@@ -484,3 +485,17 @@ def view_result(
 
         webbrowser.open(viewer.url)
     viewer.serve_forever()
+
+
+def _verdict_lines(v: dict | None) -> list[str]:
+    """The physics check's verdict (primgrasp.validate) as panel lines; none when absent."""
+    if v is None:
+        return []
+    worst = max(v.get("pushes") or [{}], key=lambda q: q.get("displacement", 0.0))
+    head = "**held**" if v.get("held") else f"**not held** ({v.get('reason', '?')})"
+    detail = (
+        f", worst push {worst['direction']}: {worst['displacement'] * 1e3:.1f} mm"
+        if "direction" in worst
+        else ""
+    )
+    return ["", f"simulated: {head}, margin {v.get('margin', 0.0):+.2f}{detail}"]

@@ -774,7 +774,11 @@ def grasp_label(result: PlanResult, rank: int) -> str:
     g = result.grasps[rank]
     c = result.candidates[g.candidate] if g.candidate < len(result.candidates) else None
     pre = c.preshape if c is not None else "?"
+    v = g.validation
+    held = ""
+    if v is not None:  # the physics check's verdict (primgrasp.validate)
+        held = "  held: yes" if v.get("held") else f"  held: no ({v.get('reason', '?')})"
     return (
         f"#{rank + 1}  quality {g.quality:.4f}  candidate {g.candidate} ({pre})  "
-        f"{len(g.contacts)} contacts  back-off {g.backoff_steps}"
+        f"{len(g.contacts)} contacts  back-off {g.backoff_steps}{held}"
     )
