@@ -72,6 +72,25 @@ def test_pinch_holds_with_friction_and_slides_out_without(pinch: pg.PlanResult) 
     assert any(by[s + "xyz"[a]]["displacement"] >= 0.05 for a in free for s in "+-")
 
 
+def test_squeeze_presses_each_contact_with_the_grip_force(pinch: pg.PlanResult) -> None:
+    """The squeeze offset of a joint with a contact on its chain is the servo's deflection at
+    ``squeeze_grip`` x the push force (a slide joint: grip / kp), so it scales with the mass."""
+    s = setup_for(pinch, STANDARD)
+    g = pinch.grasps[0]
+    st = s.state(g)
+    grip = STANDARD.squeeze_grip * STANDARD.push_accel * s.object.mass
+    steps = {
+        j.name: abs(b - a)
+        for j, a, b in zip(s.moving, st.contact_ctrl, st.squeeze_ctrl, strict=True)
+    }
+    assert set(s.levers(g)) == {"left_jaw", "right_jaw"}
+    for name in ("left_jaw", "right_jaw"):
+        assert steps[name] == pytest.approx(grip / STANDARD.kp_prismatic)
+    heavy = dataclasses.replace(s, object=dataclasses.replace(s.object, mass=2 * s.object.mass))
+    st2 = heavy.state(g)
+    assert abs(st2.squeeze_ctrl[0] - st2.contact_ctrl[0]) == pytest.approx(2 * steps["left_jaw"])
+
+
 def test_single_contact_fails(pinch: pg.PlanResult) -> None:
     g = _with_friction(pinch, 1.0).grasps[0]
     joints = dict(g.joints)

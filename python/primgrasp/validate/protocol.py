@@ -25,8 +25,11 @@ class Protocol:
        object by more than ``max_start_penetration``, the grasp fails outright;
     2. for ``contact_seconds`` the joint servos hold the contact values, then for
        ``squeeze_seconds`` their targets move linearly (``interp_steps`` steps) to the squeeze
-       targets, ``squeeze_revolute`` rad or ``squeeze_prismatic`` m further along each joint's
-       closing direction (times the joint's coupling scale);
+       targets, further along each joint's closing direction (times its coupling scale) by
+       the offset at which the servo, blocked at the contact, presses its chain's farthest
+       contact with ``squeeze_grip`` x the push force (``grip * lever / kp`` rad, ``grip / kp``
+       m); a joint whose chain touches nothing closes ``squeeze_revolute`` rad or
+       ``squeeze_prismatic`` m further;
     3. from that state (the same for every direction: the simulation is deterministic, so it
        is computed once), a force of ``push_accel`` x mass newtons is applied at the object's
        centre of gravity along each of +x, -x, +y, -y, +z, -z of the object frame in turn,
@@ -60,6 +63,7 @@ class Protocol:
     contact_seconds: float = 0.4
     squeeze_seconds: float = 0.4
     interp_steps: int = 10
+    squeeze_grip: float = 2.5
     squeeze_revolute: float = 0.1
     squeeze_prismatic: float = 0.005
     push_accel: float = 10.0

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import trimesh
 
+from primgrasp.hands.spec import quat_to_matrix
 from primgrasp.results import Grasp, PlanResult
 from primgrasp.validate.friction import friction_table, pair_friction
 from primgrasp.validate.kinematics import Tree, hand_tree
@@ -71,20 +72,57 @@ class Setup:
             pose = self.hand.link_poses(grasp.position, grasp.wxyz, dict(grasp.joints))[root]
             pos, q = tuple(pose["position"]), tuple(pose["wxyz"])
         p = self.protocol
+        force = p.push_accel * self.object.mass
+        grip = p.squeeze_grip * force
+        levers = self.levers(grasp)
         contact, squeeze = [], []
         for j in self.moving:
             qj = float(grasp.joints.get(j.name, j.ref))
-            step = p.squeeze_revolute if j.kind == "revolute" else p.squeeze_prismatic
+            kp = p.kp_revolute if j.kind == "revolute" else p.kp_prismatic
+            lever = levers.get(j.name)
+            sign = self.tree.closing.get(j.dof, 0.0)
+            if lever is None:  # nothing to press: the DOF's squeeze through the coupling
+                step = p.squeeze_revolute if j.kind == "revolute" else p.squeeze_prismatic
+                sign *= j.scale
+            else:  # the joint's own offset: blocked at the contact, kp * step = grip * lever
+                step = grip * lever / kp if j.kind == "revolute" else grip / kp
+                sign *= float(np.sign(j.scale))
             contact.append(qj)
-            squeeze.append(qj + j.scale * self.tree.closing.get(j.dof, 0.0) * step)
+            squeeze.append(qj + sign * step)
         return GraspState(
             tuple(pos),
             tuple(q),
             {j.name: float(grasp.joints.get(j.name, j.ref)) for j in self.moving},
             tuple(contact),
             tuple(squeeze),
-            p.push_accel * self.object.mass,
+            force,
         )
+
+    def levers(self, grasp: Grasp) -> dict[str, float]:
+        """Per moving joint with a planned contact on its chain (its child link or any link
+        below): the largest distance (m) from the joint's axis to such a contact, at the
+        planned configuration; prismatic joints get 0 (no lever). Joints whose chain has no
+        contact are absent."""
+        below: dict[str, set[str]] = {}
+        for j in reversed(self.tree.joints):  # parents before children: children first here
+            below[j.name] = {j.child}.union(
+                *(below[c.name] for c in self.tree.joints if c.parent == j.child)
+            )
+        poses = grasp.link_poses
+        out: dict[str, float] = {}
+        for j in self.moving:
+            points = [np.asarray(c.point) for c in grasp.contacts if c.link in below[j.name]]
+            if not points:
+                continue
+            if j.kind != "revolute" or j.child not in poses:
+                out[j.name] = 0.0
+                continue
+            pos, q = poses[j.child]
+            rot = quat_to_matrix(q)
+            axis = rot @ np.asarray(j.axis)
+            anchor = rot @ np.asarray(j.anchor) + np.asarray(pos)
+            out[j.name] = max(float(np.linalg.norm(np.cross(axis, x - anchor))) for x in points)
+        return out
 
     def grasp_xml(self, grasp: Grasp) -> str:
         """The scene with ``grasp``'s keyframe: what ``primgrasp export-mjcf`` writes."""
