@@ -238,3 +238,36 @@ def test_viewer_and_report_label_show_the_verdict(pinch: pg.PlanResult) -> None:
     assert "held" not in grasp_label(pinch, 0)
     v = validate(_with_friction(pinch, 1.0), workers=1)
     assert grasp_label(v, 0).endswith("held: yes")
+
+
+def test_push_frames_are_recorded_and_the_viewer_plays_them(pinch: pg.PlanResult) -> None:
+    """Each push records the object's pose (its start, then ``push_frames`` more; fewer when
+    it stopped early), and the viewer's "Push animation" control moves the object along."""
+    from primgrasp.viewer.app import GraspViewer
+
+    slid = validate(_with_friction(pinch, 0.05), workers=1)
+    pushes = slid.grasps[0].validation["pushes"]
+    for q in pushes:
+        n = round(q["seconds"] / STANDARD.push_seconds * STANDARD.push_frames)
+        assert len(q["frames"]) == n + 1 + (n < STANDARD.push_frames)
+        assert all(len(f) == 7 for f in q["frames"])
+        assert np.linalg.norm(q["frames"][0][:3]) < 0.01  # from the squeezed grasp
+    moved = max(pushes, key=lambda q: q["displacement"])
+    assert np.linalg.norm(moved["frames"][-1][:3]) > 0.04
+    viewer = GraspViewer(slid, port=0, wrench_space=False)
+    try:
+        frames = viewer.push_frames
+        assert len(frames) == sum(len(q["frames"]) for q in pushes)
+        assert viewer._anim_slider.max == len(frames) - 1 and not viewer._anim_play.disabled
+        k = len(frames) - 1
+        viewer.show_push_frame(k)
+        assert np.allclose(viewer._object.position, frames[k][1][:3])
+        viewer.show_push_frame(None)
+        assert np.allclose(viewer._object.position, 0.0)
+    finally:
+        viewer.stop()
+    plain = GraspViewer(pinch, port=0, wrench_space=False)
+    try:
+        assert plain.push_frames == () and plain._anim_play.disabled
+    finally:
+        plain.stop()

@@ -33,7 +33,8 @@ class Protocol:
     3. from that state (the same for every direction: the simulation is deterministic, so it
        is computed once), a force of ``push_accel`` x mass newtons is applied at the object's
        centre of gravity along each of +x, -x, +y, -y, +z, -z of the object frame in turn,
-       for ``push_seconds``;
+       for ``push_seconds`` (the object's pose recorded ``push_frames`` times, for the
+       viewer's animation);
     4. the grasp holds when, in all six pushes, the object ends less than ``max_displacement``
        from where it started (before the squeeze) and turned less than ``max_rotation``.
     """
@@ -69,6 +70,7 @@ class Protocol:
     push_accel: float = 10.0
     push_seconds: float = 2.0
     check_every: int = 50
+    push_frames: int = 25
     # the verdict
     max_displacement: float = 0.05
     max_rotation_deg: float = 15.0

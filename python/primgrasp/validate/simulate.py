@@ -40,12 +40,18 @@ DIRECTIONS: tuple[tuple[str, tuple[float, float, float]], ...] = (
 
 @dataclass(frozen=True)
 class Push:
-    """One push's outcome: ``displacement`` m, ``rotation`` rad, ``seconds`` simulated."""
+    """One push's outcome: ``displacement`` m, ``rotation`` rad, ``seconds`` simulated, and
+    the object's subsampled trajectory (for the viewer's animation)."""
 
     direction: str
     displacement: float
     rotation: float
     seconds: float
+    frames: tuple[tuple[float, ...], ...] = ()
+    """The object body's pose during the push: at its start (the squeezed state), then
+    ``push_frames`` evenly spaced in time up to ``push_seconds``, each ``(x, y, z, w, qx, qy,
+    qz)`` in the object frame (m; the body's origin, the object frame's, not the centre of
+    gravity); a push stopped early ends with the pose at the stop."""
 
     def margin(self, p: Protocol) -> float:
         return min(
@@ -84,6 +90,7 @@ class Verdict:
                     "displacement": q.displacement,
                     "rotation": q.rotation,
                     "seconds": q.seconds,
+                    "frames": [list(f) for f in q.frames],
                 }
                 for q in self.pushes
             ],
@@ -93,6 +100,12 @@ class Verdict:
 def _rotation(xquat: np.ndarray, start: np.ndarray) -> float:
     w = abs(float(np.dot(xquat, start)))  # the w of start^-1 * xquat
     return 2.0 * math.acos(min(1.0, w))
+
+
+def _frame(data: Any, adr: int) -> tuple[float, ...]:
+    """The object body's pose now (its free joint's ``qpos`` at ``adr``: the body sits at the
+    object frame's origin), rounded to 1e-6 (m; quaternion): small in the results."""
+    return tuple(round(float(x), 6) for x in data.qpos[adr : adr + 7])
 
 
 def _penetration(mujoco: Any, m: Any, d: Any, obj: int) -> float:
@@ -148,21 +161,31 @@ def run_protocol(
     squeezed = np.empty(mujoco.mj_stateSize(model, spec))
     mujoco.mj_getState(model, data, squeezed, spec)
     total = max(1, round(p.push_seconds / p.timestep))
+    free = int(model.joint("object").qposadr[0])
     pushes = []
     for name, direction in DIRECTIONS:
         mujoco.mj_setState(model, data, squeezed, spec)
         data.xfrc_applied[:] = 0.0
         data.xfrc_applied[obj, :3] = push_force * np.asarray(direction)
+        # stop at every check and every frame: stepping in pieces changes no bit
+        frame_at = [round(total * (k + 1) / p.push_frames) for k in range(p.push_frames)]
+        frames = [_frame(data, free)] if p.push_frames > 0 else []
         done = 0
         while done < total:
-            n = min(p.check_every, total - done)
+            check = min(done - done % p.check_every + p.check_every, total)
+            n = min([check, *(f for f in frame_at if f > done)]) - done
             mujoco.mj_step(model, data, nstep=n)
             done += n
-            disp = float(np.linalg.norm(data.xipos[obj] - start_pos))
-            rot = _rotation(data.xquat[obj], start_quat)
-            if not (disp < p.max_displacement and rot < p.max_rotation):
-                break
-        pushes.append(Push(name, disp, rot, done * p.timestep))
+            if done in frame_at:
+                frames.append(_frame(data, free))
+            if done == check:
+                disp = float(np.linalg.norm(data.xipos[obj] - start_pos))
+                rot = _rotation(data.xquat[obj], start_quat)
+                if not (disp < p.max_displacement and rot < p.max_rotation):
+                    if done not in frame_at and frames:
+                        frames.append(_frame(data, free))
+                    break
+        pushes.append(Push(name, disp, rot, done * p.timestep, tuple(frames)))
     data.xfrc_applied[:] = 0.0
     margins = [q.margin(p) for q in pushes]
     worst = min(margins)

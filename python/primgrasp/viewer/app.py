@@ -129,9 +129,70 @@ class GraspViewer:
             self._draw_arm(g)
             self._apply_visibility()
             self._grasp_md.content = self._grasp_text(rank)
+            self._reset_animation(g)
             if int(self._rank_slider.value) != rank + 1:
                 self._rank_slider.value = rank + 1
             self._schedule_gws()
+
+    @property
+    def push_frames(self) -> tuple[tuple[str, tuple[float, ...]], ...]:
+        """The selected grasp's recorded push trajectory: (direction, object pose
+        ``(x, y, z, w, qx, qy, qz)``) per frame, the six pushes in turn; empty when it was not
+        validated (or validated before frames were recorded)."""
+        return self._frames
+
+    def show_push_frame(self, k: int | None) -> None:
+        """Move the object (and its primitives) to frame ``k`` of :attr:`push_frames`;
+        ``None`` puts it back at its planned pose."""
+        with self._lock:
+            if k is None or not self._frames:
+                pose: tuple[float, ...] = (0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
+                label = ""
+            else:
+                k = min(max(int(k), 0), len(self._frames) - 1)
+                direction, pose = self._frames[k]
+                label = f"push **{direction}**, {self._frame_labels[k]}"
+            for h in (self._object, *self._prims):
+                h.position = tuple(float(x) for x in pose[:3])
+                h.wxyz = tuple(float(x) for x in pose[3:])
+            if label:
+                self._anim_md.content = label
+
+    def play_pushes(self, seconds_per_push: float = 2.0) -> threading.Thread:
+        """Play the six pushes back (in a thread, about real time), then put the object back."""
+        frames = len(self._frames)
+        per = max(1, frames // 6)
+
+        def run() -> None:
+            for k in range(frames):
+                self._anim_slider.value = k
+                self.show_push_frame(k)
+                time.sleep(seconds_per_push / per)
+            self.show_push_frame(None)
+
+        t = threading.Thread(target=run, daemon=True)
+        t.start()
+        return t
+
+    def _reset_animation(self, g: Any) -> None:
+        self._frames = model.push_frames(g)
+        n = len(self._frames)
+        dirs = [d for d, _ in self._frames]
+        seen: dict[str, int] = {}
+        self._frame_labels = []
+        for d in dirs:
+            seen[d] = seen.get(d, 0) + 1
+            self._frame_labels.append(f"frame {seen[d]} of {dirs.count(d)}")
+        self._anim_slider.max = max(n - 1, 1)
+        self._anim_slider.disabled = n == 0
+        self._anim_play.disabled = n == 0
+        self._anim_md.content = (
+            f"{n // 6} frames per push, from the squeezed grasp; the hand stays at its planned"
+            " pose."
+            if n
+            else "Not validated with frames (`primgrasp validate`)."
+        )
+        self.show_push_frame(None)
 
     def set_outcomes(self, outcomes: Iterable[str]) -> None:
         """Show only the candidate starts whose outcome is in ``outcomes``."""
@@ -342,6 +403,22 @@ class GraspViewer:
             )
             nav = gui.add_button_group("step", ("◀ better", "worse ▶"), disabled=n == 0)
             self._grasp_md = gui.add_markdown("")
+        self._frames: tuple[tuple[str, tuple[float, ...]], ...] = ()
+        self._frame_labels: list[str] = []
+        with gui.add_folder("Push animation"):
+            self._anim_md = gui.add_markdown("")
+            self._anim_slider = gui.add_slider(
+                "frame", min=0, max=1, step=1, initial_value=0, disabled=True
+            )
+            self._anim_play = gui.add_button("▶ play the six pushes", disabled=True)
+
+        @self._anim_slider.on_update
+        def _(_: Any) -> None:
+            self.show_push_frame(int(self._anim_slider.value))
+
+        @self._anim_play.on_click
+        def _(_: Any) -> None:
+            self.play_pushes()
 
         @self._rank_slider.on_update
         def _(_: Any) -> None:

@@ -782,3 +782,14 @@ def grasp_label(result: PlanResult, rank: int) -> str:
         f"#{rank + 1}  quality {g.quality:.4f}  candidate {g.candidate} ({pre})  "
         f"{len(g.contacts)} contacts  back-off {g.backoff_steps}{held}"
     )
+
+
+def push_frames(g: Any) -> tuple[tuple[str, tuple[float, ...]], ...]:
+    """A validated grasp's recorded object trajectory, the six pushes in turn: (direction,
+    pose ``(x, y, z, w, qx, qy, qz)``) per frame; empty without frames."""
+    v = getattr(g, "validation", None) or {}
+    return tuple(
+        (str(q.get("direction", "")), tuple(float(x) for x in f))
+        for q in v.get("pushes") or ()
+        for f in q.get("frames") or ()
+    )
