@@ -140,9 +140,20 @@ def test_hard_protocol_halves_friction_and_is_recorded(pinch: pg.PlanResult) -> 
 @pytest.mark.parametrize("hand", ["barrett_bh8", "parallel_jaw"])
 def test_scene_kinematics_match_the_planner(hand: str) -> None:
     """MuJoCo's link poses at a grasp's joints equal the recorded ones (the Barrett's DH
-    chain included): the joint axes and anchors are recovered exactly."""
+    chain included): built from the recorded joint frames, and the same from the numeric
+    recovery that serves results files without them."""
+    from primgrasp.validate.kinematics import exact_tree, probed_tree
+
     r = pg.plan(pg.example_scene("phone"), threads=1, hand=hand)
     s = setup_for(r, STANDARD)
+    frames = r.scene["hand"]["joint_frames"]  # recorded: the scene is built from them
+    assert s.tree == exact_tree(s.hand, frames)
+    # results files without joint frames: the recovery from link poses agrees
+    for a, b in zip(s.tree.joints, probed_tree(s.hand).joints, strict=True):
+        for f in ("position", "wxyz", "axis"):
+            assert np.allclose(getattr(a, f), getattr(b, f), atol=1e-9), (a.name, f)
+        off = np.subtract(a.anchor, b.anchor)  # the same line: any point on it will do
+        assert np.allclose(off - np.dot(off, a.axis) * np.asarray(a.axis), 0, atol=1e-9)
     for g in r.grasps[:3]:
         m = mujoco.MjModel.from_xml_string(s.grasp_xml(g))
         d = mujoco.MjData(m)

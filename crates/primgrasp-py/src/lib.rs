@@ -349,6 +349,26 @@ impl PyHand {
             d.set_item("scale", j.scale)?;
             d.set_item("offset", j.offset)?;
             d.set_item("breakaway", j.breakaway)?;
+            // the joint frame in the parent link frame, and the motion in that frame: child =
+            // parent @ origin @ M(q), M a rotation about / translation along `axis`, or DH
+            match &j.origin {
+                Some(o) => d.set_item("origin", pose_dict(py, o)?)?,
+                None => d.set_item("origin", py.None())?,
+            }
+            match &j.motion {
+                JointMotion::Revolute(a) | JointMotion::Prismatic(a) => {
+                    d.set_item("axis", v3(a.as_ref()))?;
+                }
+                JointMotion::Dh(dh) => {
+                    let t = PyDict::new(py);
+                    t.set_item("theta0", dh.theta0)?;
+                    t.set_item("d", dh.d)?;
+                    t.set_item("a", dh.a)?;
+                    t.set_item("alpha", dh.alpha)?;
+                    d.set_item("dh", t)?;
+                }
+                JointMotion::Fixed => {}
+            }
             out.append(d)?;
         }
         Ok(out)

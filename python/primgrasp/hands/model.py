@@ -63,7 +63,10 @@ class Hand:
     def joints(self) -> tuple[dict[str, Any], ...]:
         """The joint table (fixed joints included), each a dict: ``name``, ``type`` (revolute,
         prismatic, fixed), ``parent``, ``child``, ``lower``, ``upper`` (rad or m), ``dof``,
-        ``scale``, ``offset`` (``q = scale * q_dof + offset``) and ``breakaway``."""
+        ``scale``, ``offset`` (``q = scale * q_dof + offset``), ``breakaway``, ``origin``
+        (the joint frame in the parent link, ``position`` and ``wxyz``; None: identity) and
+        the motion in that frame: ``axis`` (revolute, prismatic) or ``dh`` (``theta0``, ``d``,
+        ``a``, ``alpha``: ``Rz(q + theta0) Tz(d) Tx(a) Rx(alpha)``)."""
         return tuple(dict(j) for j in self.core.joints)
 
     @property
@@ -104,7 +107,9 @@ class Hand:
 
     def describe(self, materials: Mapping[str, str] | None = None) -> dict[str, Any]:
         """What a results file records of the hand: ``name``, ``source``, ``params``,
-        ``links`` (each ``name``, ``material`` and ``pieces``), ``joints``, ``dofs`` and
+        ``links`` (each ``name``, ``material`` and ``pieces``), ``joints``, ``joint_frames``
+        (each joint's ``origin`` in its parent and its ``axis`` or ``dh`` motion, with its
+        limits and coupling: what the validation scene is built from), ``dofs`` and
         ``preshapes``; ``materials`` (link or ``*`` -> material) as the scene set them."""
         mats = dict(self.core.link_materials)
         if materials:
@@ -121,6 +126,9 @@ class Hand:
             ],
             "joints": list(self.joint_names),
             "joint_types": {j["name"]: j["type"] for j in self.joints if j["type"] != "fixed"},
+            "joint_frames": [
+                {k: j[k] for k in _FRAME_KEYS if k in j} for j in self.joints if "origin" in j
+            ],
             "dofs": list(self.dof_names),
             "preshapes": list(self.preshape_names),
             **({"profile": dict(self.profile)} if self.profile is not None else {}),
@@ -131,6 +139,23 @@ class Hand:
             f"Hand({self.name!r}, {len(self.link_names)} links, {len(self.dof_names)} DOFs,"
             f" source={self.source!r})"
         )
+
+
+#: What ``describe()['joint_frames']`` records of each joint (the core's joint table).
+_FRAME_KEYS = (
+    "name",
+    "type",
+    "parent",
+    "child",
+    "origin",
+    "axis",
+    "dh",
+    "lower",
+    "upper",
+    "dof",
+    "scale",
+    "offset",
+)
 
 
 @functools.lru_cache(maxsize=8)

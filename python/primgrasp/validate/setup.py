@@ -1,11 +1,11 @@
 """From a results record to what the simulation needs: the scene's MJCF and each grasp's start.
 
 Nothing is re-planned. The hand comes from ``scene.hand`` (its links' collision pieces and
-materials as recorded; the joint axes from the recorded hand's own forward kinematics,
-:mod:`primgrasp.validate.kinematics`), the object from ``scene.object`` (mesh, mass, centre of
-gravity, material; convex pieces from :mod:`primgrasp.validate.pieces`), friction from the
-material table and ``scene.friction``, and each grasp's start from its palm pose, joint values
-and link poses.
+materials as recorded; the joints from the recorded joint frames, or for older files from
+the hand's own forward kinematics, :mod:`primgrasp.validate.kinematics`), the object from
+``scene.object`` (mesh, mass, centre of gravity, material; convex pieces from
+:mod:`primgrasp.validate.pieces`), friction from the material table and ``scene.friction``,
+and each grasp's start from its palm pose, joint values, contacts and link poses.
 """
 
 from __future__ import annotations
@@ -151,8 +151,8 @@ def setup_for(
         raise ValueError("results: scene.object.mass: expected a mass > 0 kg to simulate")
     cog = tuple(float(x) for x in o.get("cog", mesh.center_mass))
     hand = hand_model(result).hand
-    tree = hand_tree(hand)
     rec = scene.get("hand") if isinstance(scene.get("hand"), dict) else {}
+    tree = hand_tree(hand, rec.get("joint_frames"))
     links = tuple(rec.get("links") or hand.describe()["links"])
     table = friction_table(scene.get("friction") or ())
     material = str(o.get("material", "plastic"))
