@@ -248,16 +248,31 @@ def test_fitted_mesh_and_payload_in_process(tmp_path: Path) -> None:
     assert "timeout" in t.row["error"] and t.grasps.num_rows == 0
 
 
-def test_validate_without_primgrasp_validate_is_a_clear_error(
-    tmp_path: Path, batch_inputs: list[str]
-) -> None:
-    from primgrasp.batch import ValidationUnavailableError, validation_columns
+def test_validate_columns_are_pg_validate_verdicts(tmp_path: Path, batch_inputs: list[str]) -> None:
+    """A validated batch's rows carry, per grasp, the verdict pg.validate gives the same plan
+    (held, margin and each push's numbers), in rank order; the frames stay out of the table."""
+    from primgrasp.batch import validation_columns
 
-    if hasattr(pg, "validate"):
-        pytest.skip("this primgrasp has primgrasp.validate")
-    with pytest.raises(ValidationUnavailableError, match=r"primgrasp\.validate"):
-        pg.batch.run(batch_inputs[:1], tmp_path / "v", validate=True)
-    assert not (tmp_path / "v").exists()
+    inputs = batch_inputs[:2]
+    pg.batch.run(inputs, tmp_path / "v", workers=1, validate=True, progress=False, **BATCH_SETTINGS)
+    data = pg.dataset.load(tmp_path / "v")
+    grasps = data.grasps.to_pylist()
+    assert grasps and all(g["validation_verdict"] in ("held", "dropped") for g in grasps)
+    ids = {o["input"]: o["object_id"] for o in data.objects.to_pylist()}
+    for path in inputs:
+        result = pg.plan(pg.load_scene(path), threads=1, **BATCH_SETTINGS)
+        expected = pg.validate(result, workers=1)
+        rows = sorted((g for g in grasps if g["object_id"] == ids[path]), key=lambda g: g["rank"])
+        assert len(rows) == len(expected.grasps)
+        for row, g in zip(rows, expected.grasps, strict=True):
+            v = g.validation
+            assert row["validation_verdict"] == ("held" if v["held"] else "dropped")
+            margins = dict(row["validation_margins"])
+            assert margins["margin"] == v["margin"]
+            for q in v["pushes"]:
+                assert margins[f"pushes.{q['direction']}.displacement"] == q["displacement"]
+                assert margins[f"pushes.{q['direction']}.rotation"] == q["rotation"]
+            assert "frames" not in row["validation"]
     cols = validation_columns([None, {"verdict": "held", "slip": {"mm": 1.5}, "steps": 200}])
     assert cols["validation_verdict"] == [None, "held"]
     assert cols["validation_margins"] == [None, [("slip.mm", 1.5), ("steps", 200.0)]]

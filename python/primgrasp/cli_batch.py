@@ -94,7 +94,7 @@ def batch(
     quiet: Annotated[bool, typer.Option(help="No progress bar.")] = False,
 ) -> None:
     """Plan grasps of many objects into a Parquet dataset, on this machine or a Ray cluster."""
-    from primgrasp.batch import DatasetError, InputError, ValidationUnavailableError, run
+    from primgrasp.batch import DatasetError, InputError, run
 
     if workers is not None and workers < 1:
         raise _fail(f"--workers: must be >= 1, got {workers}")
@@ -117,7 +117,7 @@ def batch(
             timeout=timeout or None,
             progress=not quiet,
         )
-    except (InputError, DatasetError, ValidationUnavailableError, ImportError) as e:
+    except (InputError, DatasetError, ImportError) as e:
         raise _fail(str(e)) from e
     except ValueError as e:  # a setting: name its flag
         raise _fail(f"--{e}") from e

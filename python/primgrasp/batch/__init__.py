@@ -16,7 +16,7 @@ from primgrasp.batch.job import ObjectOutcome, plan_object
 from primgrasp.batch.runner import BatchReport, run
 from primgrasp.batch.schema import GRASP_SCHEMA, OBJECT_SCHEMA, TIMING_COLUMNS
 from primgrasp.batch.settings import BatchSettings
-from primgrasp.batch.validation import ValidationUnavailableError, validation_columns
+from primgrasp.batch.validation import validation_columns
 from primgrasp.batch.writer import DatasetError
 
 __all__ = [
@@ -29,7 +29,6 @@ __all__ = [
     "InputError",
     "ObjectOutcome",
     "ObjectTask",
-    "ValidationUnavailableError",
     "expand_inputs",
     "plan_object",
     "run",

@@ -238,7 +238,7 @@ def plan_object(task: ObjectTask, settings: BatchSettings, key: str) -> ObjectOu
             if settings.validate:
                 stage = "validate"
                 t = time.perf_counter()
-                verdicts = validate_result(result, settings.validate_protocol)
+                result, verdicts = validate_result(result, settings.validate_protocol)
                 row.update(validated=True, seconds_validate=time.perf_counter() - t)
             stage = "rows"
             # The driver's paths, not a payload's temporary copies.

@@ -102,7 +102,6 @@ def run(
     Raises:
         InputError: an input names nothing.
         DatasetError: ``out`` holds a dataset and ``resume`` is false, or is locked.
-        ValidationUnavailableError: ``validate`` without ``primgrasp.validate``.
         ValueError: a setting out of range.
     """
     t0 = time.perf_counter()

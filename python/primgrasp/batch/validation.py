@@ -1,10 +1,10 @@
 """The hook between a batch and physics validation (``primgrasp.validate``, MuJoCo): run it on
 a plan's grasps and turn its per-grasp verdicts into the grasp table's validation columns.
 
-``primgrasp.validate(result, top=None, protocol=...)`` is expected to give one verdict per
-ranked grasp, in rank order: a dict (or an object with ``to_dict()``) holding a ``verdict``
-(or a boolean ``held``/``ok``) and numeric margins. Until it is part of primgrasp,
-``--validate`` stops the batch before it starts with an error that says so.
+Each ranked grasp is validated (one thread: a batch worker plans on one thread too), and its
+verdict (``grasps[i].validation`` of a results file: ``held``, ``reason``, ``margin``, the
+squeeze and every push's displacement and rotation) becomes the row's columns. The pushes'
+animation frames stay in the per-object results JSON (``--results``), not in the table.
 """
 
 from __future__ import annotations
@@ -14,30 +14,17 @@ import math
 from typing import Any
 
 __all__ = [
-    "ValidationUnavailableError",
     "require_validate",
     "validate_result",
     "validation_columns",
 ]
 
 
-class ValidationUnavailableError(RuntimeError):
-    """``--validate`` was asked for and this primgrasp has no ``primgrasp.validate``."""
-
-
 def require_validate() -> Any:
-    """The ``primgrasp.validate`` function, or ValidationUnavailableError saying what is missing."""
-    import primgrasp
+    """``primgrasp.validate``: imported here, when a batch validates (MuJoCo loads with it)."""
+    from primgrasp.validate import validate
 
-    fn = getattr(primgrasp, "validate", None)
-    if fn is not None and not callable(fn):  # a module of that name: its function
-        fn = getattr(fn, "validate", None)
-    if fn is None:
-        raise ValidationUnavailableError(
-            "--validate: this primgrasp has no primgrasp.validate (MuJoCo validation); plan"
-            " without --validate, or install a primgrasp that has it"
-        )
-    return fn
+    return validate
 
 
 def _as_dict(v: Any) -> dict[str, Any]:
@@ -48,18 +35,26 @@ def _as_dict(v: Any) -> dict[str, Any]:
     raise TypeError(f"primgrasp.validate: expected a dict per grasp, got {type(v).__name__}")
 
 
-def validate_result(result: Any, protocol: str | None) -> list[dict[str, Any]]:
-    """Validate every ranked grasp of ``result``: one verdict dict per grasp, in rank order."""
+def validate_result(result: Any, protocol: str | None) -> tuple[Any, list[dict[str, Any]]]:
+    """Validate every ranked grasp of ``result``: the validated result (the verdicts written in,
+    as ``pg.validate`` gives it) and one verdict dict per grasp, in rank order, without the
+    pushes' animation frames."""
     fn = require_validate()
-    out = fn(result, top=None) if protocol is None else fn(result, top=None, protocol=protocol)
-    per = getattr(out, "grasps", out)
-    verdicts = [_as_dict(v) for v in per]
+    out = fn(result, top=None, protocol=protocol or "standard", workers=1)
+    verdicts = []
+    for g in out.grasps:
+        d = _as_dict(g.validation) if g.validation is not None else None
+        if d is None:
+            raise ValueError(f"primgrasp.validate: grasp {g.candidate} came back without a verdict")
+        pushes = [{k: v for k, v in q.items() if k != "frames"} for q in d.get("pushes", [])]
+        d = {**d, "pushes": pushes}
+        verdicts.append(d)
     if len(verdicts) != len(result.grasps):
         raise ValueError(
             f"primgrasp.validate: expected {len(result.grasps)} verdicts (one per grasp), got"
             f" {len(verdicts)}"
         )
-    return verdicts
+    return out, verdicts
 
 
 def _verdict(d: dict[str, Any]) -> str | None:
@@ -73,7 +68,8 @@ def _verdict(d: dict[str, Any]) -> str | None:
 
 def validation_columns(verdicts: list[dict[str, Any] | None]) -> dict[str, list[Any]]:
     """The grasp table's ``validation_verdict`` (str), ``validation_margins`` (name -> number:
-    every finite number of the verdict, nested names joined by '.') and ``validation`` (the
+    every finite number of the verdict, nested names joined by '.', a push named by its
+    direction: ``pushes.+x.displacement``) and ``validation`` (the
     whole verdict as JSON) columns; None throughout for a grasp not validated."""
     cols: dict[str, list[Any]] = {
         "validation_verdict": [],
@@ -91,6 +87,10 @@ def validation_columns(verdicts: list[dict[str, Any] | None]) -> dict[str, list[
             if isinstance(v, dict):
                 for k, x in v.items():
                     walk(x, f"{name}.{k}" if name else str(k))
+            elif isinstance(v, list):  # pushes: named by their direction where they have one
+                for i, x in enumerate(v):
+                    key = x.get("direction", i) if isinstance(x, dict) else i
+                    walk(x, f"{name}.{key}" if name else str(key))
             elif isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v):
                 margins.append((name, float(v)))
 
