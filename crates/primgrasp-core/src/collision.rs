@@ -83,13 +83,22 @@ pub struct World {
 impl World {
     /// True when any piece of `link` at `pose` overlaps any body: crosses its surface, or lies
     /// wholly inside a solid body.
+    ///
+    /// A piece that does not cross the surface lies wholly inside or wholly outside, so one of
+    /// its points decides. A point outside one of the body's half-spaces (`hull_planes`, whose
+    /// intersection contains the body) is outside the body: only the others need the mesh's
+    /// point-inside query, the costly part of the start checks.
     pub fn intersects(&self, link: &Link, pose: &Pose) -> bool {
         use parry3d_f64::query::PointQuery;
         link.pieces.iter().any(|p| {
             let pp = pose * p.local;
             self.bodies.iter().any(|b| {
                 query::intersection_test(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref()).unwrap_or(true)
-                    || b.solid.as_ref().is_some_and(|s| s.contains_point(&b.pose, &(pose * p.inside)))
+                    || b.solid.as_ref().is_some_and(|s| {
+                        let inside = pose * p.inside;
+                        let local = b.pose.inverse_transform_point(&inside);
+                        b.hull_planes.iter().all(|(n, d)| n.dot(&local.coords) <= *d) && s.contains_point(&b.pose, &inside)
+                    })
             })
         })
     }
