@@ -169,9 +169,9 @@ def test_conventions_in_the_scene_file_and_results() -> None:
     for bad in ("GraspIt", 3, None, ["paper"]):
         with pytest.raises(SceneError, match=r"planner\.conventions: expected one of paper, grasp"):
             scene_from_dict({"object": {"example": "mug"}, "planner": {"conventions": bad}})
-    with pytest.raises(SceneError, match="conventions: expected one of paper, graspit"):
+    with pytest.raises(pg.PlanError, match="conventions: expected one of paper, graspit"):
         pg.generate_candidates(scene, conventions="nope")
-    with pytest.raises(SceneError, match="conventions: expected one of paper, graspit"):
+    with pytest.raises(pg.PlanError, match="conventions: expected one of paper, graspit"):
         pg.plan(scene, conventions="nope")
     assert pg.CONVENTIONS == ("paper", "graspit")
 

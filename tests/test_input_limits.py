@@ -153,11 +153,14 @@ def test_huge_sampling_is_refused_before_it_is_generated() -> None:
         ({"threads": 2.0}, "threads: expected an integer"),
         ({"friction_edges": 2**40}, "friction_edges: expected 3 to 1024"),
         ({"friction_edges": -1}, "friction_edges: must be >= 0"),
+        ({"threads": -1}, "threads: must be >= 0"),
     ],
 )
 def test_bad_plan_options_name_the_option(kwargs: dict, message: str) -> None:
-    with pytest.raises(pg.SceneError, match=message):
+    # An option is the planner's, not the scene's: a PlanError (a PrimgraspError, a ValueError).
+    with pytest.raises(pg.PlanError, match=message) as e:
         pg.plan(pg.example_scene("mug"), **kwargs)
+    assert not isinstance(e.value, pg.SceneError)
 
 
 def test_bad_sampling_counts_name_the_field() -> None:

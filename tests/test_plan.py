@@ -158,5 +158,5 @@ def test_full_hull_reference_measure_gives_the_same_plan() -> None:
 
 
 def test_unknown_quality_measure_is_rejected_with_the_choices() -> None:
-    with pytest.raises(pg.SceneError, match="quality: expected one of epsilon_l1, epsilon_linf"):
+    with pytest.raises(pg.PlanError, match="quality: expected one of epsilon_l1, epsilon_linf"):
         pg.plan(box_scene(), quality="epsilon_l2")  # type: ignore[arg-type]

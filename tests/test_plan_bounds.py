@@ -30,7 +30,7 @@ def test_the_python_limits_mirror_the_core() -> None:
 def test_a_plan_over_the_limit_is_refused_with_the_estimate_and_the_option() -> None:
     scene = pg.example_scene("mug")
     n = len(pg.generate_candidates(scene))
-    with pytest.raises(pg.SceneError) as e:
+    with pytest.raises(pg.PlanError) as e:
         pg.plan(scene, max_candidates=n - 1, threads=2)
     msg = str(e.value)
     assert f"the plan has {n} candidates, more than the limit of {n - 1}" in msg
@@ -43,7 +43,7 @@ def test_a_plan_over_the_limit_is_refused_with_the_estimate_and_the_option() -> 
 
 @pytest.mark.parametrize("bad", [-1, 2.5, "10", True])
 def test_max_candidates_must_be_a_count(bad: object) -> None:
-    with pytest.raises(pg.SceneError, match="max_candidates: "):
+    with pytest.raises(pg.PlanError, match="max_candidates: "):
         pg.plan(pg.example_scene("mug"), max_candidates=bad)  # type: ignore[arg-type]
 
 

@@ -43,7 +43,7 @@ def test_a_valid_scene_loads_with_mesh_relative_to_the_file(tmp_path: Path) -> N
     [
         ({"radius": -0.01}, r"object\.primitives\[0\]\.radius: must be > 0, got -0\.01"),
         ({"type": "torus"}, r"object\.primitives\[0\]\.type: expected one of box, sphere"),
-        ({"pose": {"wxyz": [1, 1, 0, 0]}}, r"object\.primitives\[0\]\.pose\.wxyz: must be a unit"),
+        ({"pose": {"wxyz": [1, 1, 0, 0]}}, r"object\.primitives\[0\]\.pose\.wxyz: expected a unit"),
         ({"sampling": {"planes": 2}}, r"object\.primitives\[0\]\.sampling\.planes: must be odd"),
         ({"sampling": {"rotations": 3}}, r"sampling\.rotations: must not be a multiple of 3"),
         ({"sampling": {"flips": 3}}, r"sampling\.flips: must be 1 or 2"),
@@ -166,7 +166,7 @@ def test_a_quaternion_written_with_four_decimals_is_normalised(tmp_path: Path) -
     q = s.object.primitives[0].wxyz
     assert sum(c * c for c in q) == pytest.approx(1.0, abs=1e-15)
     assert q[0] == pytest.approx(q[1], abs=1e-15)
-    with pytest.raises(pg.SceneError, match=r"wxyz: must be a unit quaternion.*within 0\.001"):
+    with pytest.raises(pg.SceneError, match=r"wxyz: expected a unit quaternion.*within 0\.001"):
         pg.load_scene(write_text(tmp_path, wxyz="[0.7, 0.7, 0, 0]"))
 
 

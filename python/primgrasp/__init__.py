@@ -10,7 +10,15 @@ Units are SI (metres, radians, kilograms); quaternions are (w, x, y, z).
 from primgrasp import examples, quality
 from primgrasp._core import __version__
 from primgrasp.api import generate_candidates, plan
-from primgrasp.hands import BUILTIN_HANDS, Hand, HandError, load_hand
+from primgrasp.errors import (
+    HandError,
+    PlanError,
+    PrimgraspError,
+    QualityError,
+    ResultsError,
+    SceneError,
+)
+from primgrasp.hands import BUILTIN_HANDS, Hand, load_hand
 from primgrasp.results import (
     SCHEMA_VERSION,
     CandidateResult,
@@ -18,7 +26,6 @@ from primgrasp.results import (
     Grasp,
     PlanResult,
     PlanSummary,
-    ResultsError,
     load_results,
 )
 from primgrasp.scene import (
@@ -27,7 +34,6 @@ from primgrasp.scene import (
     Primitive,
     Sampling,
     Scene,
-    SceneError,
     example_scene,
     load_mesh,
     load_scene,
@@ -44,9 +50,12 @@ __all__ = [
     "GraspObject",
     "Hand",
     "HandError",
+    "PlanError",
     "PlanResult",
     "PlanSummary",
+    "PrimgraspError",
     "Primitive",
+    "QualityError",
     "ResultsError",
     "Sampling",
     "Scene",

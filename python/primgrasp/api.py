@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from primgrasp import _core
+from primgrasp.errors import PlanError, PrimgraspError
 from primgrasp.excerpt import excerpt
 from primgrasp.hands import Hand, load_hand
 from primgrasp.quality import MEASURES, Measure
@@ -29,6 +30,7 @@ from primgrasp.typed import (
     DENSITIES,
     MAX_FRICTION_EDGES,
     MAX_THREADS,
+    MIN_FRICTION_EDGES,
     Density,
 )
 
@@ -39,12 +41,12 @@ def _primitive_arg(p: Primitive) -> tuple[str, list[float], list[float], list[fl
     return (p.type, list(p.dims), list(p.position), list(p.wxyz))
 
 
-def _count(value: object, where: str) -> int:
-    """A non-negative integer argument (not a bool or a float), or a SceneError naming it."""
+def _count(value: object, where: str, error: type[PrimgraspError] = SceneError) -> int:
+    """A non-negative integer argument (not a bool or a float), or an ``error`` naming it."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise SceneError(f"{where}: expected an integer, got {excerpt(value)}")
+        raise error(f"{where}: expected an integer, got {excerpt(value)}")
     if value < 0:
-        raise SceneError(f"{where}: must be >= 0, got {value}")
+        raise error(f"{where}: must be >= 0, got {value}")
     return int(value)
 
 
@@ -99,9 +101,10 @@ def _field_as_written(msg: str, scene: Scene) -> str:
     return msg
 
 
-def _core_error(scene: Scene, e: ValueError) -> SceneError:
-    """A SceneError naming the scene's file (or source) and the field as it is written there."""
-    return SceneError(f"{scene.source}: {_field_as_written(str(e), scene)}")
+def _core_error(scene: Scene, e: PrimgraspError) -> PrimgraspError:
+    """The core's error, of the same class (SceneError, PlanError, ...), naming the scene's file
+    (or source) and the field as it is written there."""
+    return type(e)(f"{scene.source}: {_field_as_written(str(e), scene)}")
 
 
 def scene_summary(scene: Scene, hand: Hand | None = None) -> dict[str, Any]:
@@ -173,7 +176,12 @@ def plan(
             scene's; the scene's link materials then apply only to links of that name.
         max_candidates: the most candidates the plan may test (default
             ``DEFAULT_MAX_CANDIDATES``, 10 000); a plan with more is refused before it starts
-            with a ``SceneError`` that gives the estimated time and results size.
+            with a ``PlanError`` that gives the estimated time and results size.
+
+    Raises:
+        SceneError: the scene does not pass the core's checks (the message names the field
+            as the scene file writes it).
+        PlanError: an option is not valid, or the plan has more than ``max_candidates``.
 
     Returns:
         The ranked force-closure grasps, every candidate with its outcome, and a summary.
@@ -184,18 +192,20 @@ def plan(
     """
     dens = density or scene.density
     if dens not in DENSITIES:
-        raise SceneError(f"density: expected one of {', '.join(DENSITIES)}, got {excerpt(dens)}")
+        raise PlanError(f"density: expected one of {', '.join(DENSITIES)}, got {excerpt(dens)}")
     conv = _conventions(scene, conventions)
-    threads = _count(threads, "threads")
+    threads = _count(threads, "threads", PlanError)
     if threads > MAX_THREADS:
-        raise SceneError(f"threads: expected 0 (one per core) to {MAX_THREADS}, got {threads}")
+        raise PlanError(f"threads: expected 0 (one per core) to {MAX_THREADS}, got {threads}")
     edges = scene.friction_edges if friction_edges is None else friction_edges
-    edges = _count(edges, "friction_edges")
-    if not 3 <= edges <= MAX_FRICTION_EDGES:
-        raise SceneError(f"friction_edges: expected 3 to {MAX_FRICTION_EDGES}, got {edges}")
+    edges = _count(edges, "friction_edges", PlanError)
+    if not MIN_FRICTION_EDGES <= edges <= MAX_FRICTION_EDGES:
+        raise PlanError(
+            f"friction_edges: expected {MIN_FRICTION_EDGES} to {MAX_FRICTION_EDGES}, got {edges}"
+        )
     if quality not in MEASURES:
-        raise SceneError(f"quality: expected one of {', '.join(MEASURES)}, got {excerpt(quality)}")
-    max_candidates = _count(max_candidates, "max_candidates")
+        raise PlanError(f"quality: expected one of {', '.join(MEASURES)}, got {excerpt(quality)}")
+    max_candidates = _count(max_candidates, "max_candidates", PlanError)
     h = scene.hand_model if hand is None else (hand if isinstance(hand, Hand) else load_hand(hand))
     link_materials = {
         k: m for k, m in scene.hand_materials.items() if k == "*" or k in h.link_names
@@ -237,7 +247,7 @@ def plan(
             hand=h.core,
             max_candidates=max_candidates,
         )
-    except ValueError as e:  # the core's own checks (the second layer): name the file too
+    except PrimgraspError as e:  # the core's own checks (the second layer): name the file too
         raise _core_error(scene, e) from e
     _warn_preshape_fallbacks(h, raw["candidates"])
     if not raw["candidates"]:
@@ -250,7 +260,7 @@ def plan(
     # Every setting that decides a number in the results, so that readers (gws, the viewer,
     # the report) recompute the wrench space the planner scored: the core's torque scale is
     # the largest distance from the centre of gravity to a mesh vertex.
-    torque_scale = float(np.linalg.norm(v - np.asarray(o.cog), axis=1).max())
+    torque_scale = _core.object_max_radius(v, list(o.cog))
     planner = {
         "density": dens,
         "conventions": conv,
@@ -278,7 +288,7 @@ def _conventions(scene: Scene, conventions: str | None) -> str:
     """``conventions``, or the scene's when None, checked against the core's names."""
     conv = scene.conventions if conventions is None else conventions
     if not isinstance(conv, str) or conv not in CONVENTIONS:
-        raise SceneError(
+        raise PlanError(
             f"conventions: expected one of {', '.join(CONVENTIONS)}, got {excerpt(conv)}"
         )
     return conv
@@ -301,5 +311,5 @@ def generate_candidates(
             overrides=overrides if any(x is not None for x in overrides) else [],
             conventions=conv,
         )
-    except ValueError as e:
+    except PrimgraspError as e:
         raise _core_error(scene, e) from e

@@ -46,6 +46,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from primgrasp import quality
+from primgrasp.errors import QualityError
 from primgrasp.excerpt import excerpt
 
 if TYPE_CHECKING:
@@ -71,8 +72,9 @@ _AXIS_LABELS = {
 _TOL = 1e-9
 
 
-class WrenchSpaceError(ValueError):
-    """An axis choice or wrench set that a slice cannot be computed for."""
+class WrenchSpaceError(QualityError):
+    """An axis choice or wrench set that a slice cannot be computed for (a
+    :class:`~primgrasp.errors.QualityError`)."""
 
 
 @dataclass(frozen=True)

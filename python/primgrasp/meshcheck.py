@@ -12,10 +12,12 @@ import math
 import re
 from pathlib import Path
 
+from primgrasp.errors import SceneError
+
 __all__ = ["MeshFileError", "check_mesh_file", "check_obj", "check_ply"]
 
 
-class MeshFileError(ValueError):
+class MeshFileError(SceneError):
     """A mesh file whose content is broken; the message says where (no file name)."""
 
 

@@ -30,10 +30,10 @@ by ``max_radius``) added; frictionless contacts stay single normal wrenches.
 Limits: a wrench set may have at most ``MAX_WRENCHES`` (65 536) wrenches for the epsilon
 measures and force closure (about 20 s in the worst case, 0.7 GB), and at most
 ``MAX_VOLUME_WRENCHES`` (8 192) for the volume, which builds the whole 6D hull (about 5 s,
-0.4 GB); larger sets are refused up front with a ValueError that states the limit. The volume
-is computed on the set scaled to unit size (by a power of two, so exactly) and scaled back;
-a volume beyond float64's range (a set of size 1e300 has a volume near 1e1800) is a
-ValueError rather than ``inf`` or 0.
+0.4 GB); larger sets are refused up front with a QualityError (a ValueError) that states the
+limit. The volume is computed on the set scaled to unit size (by a power of two, so exactly)
+and scaled back; a volume beyond float64's range (a set of size 1e300 has a volume near 1e1800) is a
+QualityError rather than ``inf`` or 0.
 
 Example::
 
@@ -54,8 +54,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from primgrasp import _core
+from primgrasp.errors import QualityError
 from primgrasp.excerpt import excerpt
-from primgrasp.typed import MAX_FRICTION_EDGES
+from primgrasp.typed import MAX_FRICTION_EDGES, MIN_FRICTION_EDGES
 
 Measure = Literal["epsilon_l1", "epsilon_linf", "volume", "epsilon_l1_full_hull"]
 #: The most wrenches the epsilon measures and the force-closure test accept.
@@ -95,8 +96,10 @@ def _real(values: ArrayLike, what: str) -> np.ndarray:
 def _edge_count(edges: int) -> int:
     if isinstance(edges, bool) or not isinstance(edges, (int, np.integer)):
         raise TypeError(f"edges: expected an integer, got {excerpt(edges)}")
-    if not 3 <= edges <= MAX_FRICTION_EDGES:
-        raise ValueError(f"edges: expected 3 to {MAX_FRICTION_EDGES}, got {edges}")
+    if not MIN_FRICTION_EDGES <= edges <= MAX_FRICTION_EDGES:
+        raise QualityError(
+            f"edges: expected {MIN_FRICTION_EDGES} to {MAX_FRICTION_EDGES}, got {edges}"
+        )
     return int(edges)
 
 
@@ -105,14 +108,14 @@ def _wrench_array(
 ) -> np.ndarray:
     w = _real(wrenches, what)
     if w.ndim != 2 or w.shape[1] != 6:
-        raise ValueError(f"{what}: expected shape (n, 6), got {w.shape}")
+        raise QualityError(f"{what}: expected shape (n, 6), got {w.shape}")
     _check_size(len(w), limit, what)
     return w
 
 
 def _check_size(n: int, limit: int, what: str) -> None:
     if n > limit:
-        raise ValueError(
+        raise QualityError(
             f"{what}: {n} wrenches, more than the {limit} this measure accepts (bounded time"
             " and memory); use fewer contacts or friction-pyramid edges"
         )
@@ -124,7 +127,7 @@ def _real_number(value: object, what: str, *, positive: bool) -> float:
         raise TypeError(f"{what}: expected a number, got {excerpt(value)}")
     v = float(value)
     if not math.isfinite(v) or (v <= 0 if positive else v < 0):
-        raise ValueError(
+        raise QualityError(
             f"{what}: must be finite and {'>' if positive else '>='} 0, got {excerpt(v)}"
         )
     return v
@@ -146,17 +149,17 @@ def _contact_args(
     if n.ndim == 1 and n.shape == (3,):
         n = n.reshape(1, 3)
     if p.ndim != 2 or p.shape[1] != 3:
-        raise ValueError(f"points: expected shape (n, 3), got {p.shape}")
+        raise QualityError(f"points: expected shape (n, 3), got {p.shape}")
     if n.shape != p.shape:
-        raise ValueError(f"normals: expected shape {p.shape} like points, got {n.shape}")
+        raise QualityError(f"normals: expected shape {p.shape} like points, got {n.shape}")
     mu = _real(friction, "friction")
     if mu.ndim == 0:
         mu = np.full(len(p), float(mu))
     if mu.shape != (len(p),):
-        raise ValueError(f"friction: expected a scalar or shape ({len(p)},), got {mu.shape}")
+        raise QualityError(f"friction: expected a scalar or shape ({len(p)},), got {mu.shape}")
     c = _real(center, "center")
     if c.shape != (3,):
-        raise ValueError(f"center: expected shape (3,), got {c.shape}")
+        raise QualityError(f"center: expected shape (3,), got {c.shape}")
     sf = None if soft_finger is None else _real_number(soft_finger, "soft_finger", positive=False)
     return (
         p,
@@ -196,7 +199,7 @@ def grasp_wrenches(
     if t.ndim == 1 and t.shape == (3,):
         t = t.reshape(1, 3)
     if t.shape != args[0].shape:
-        raise ValueError(f"tangents: expected shape {args[0].shape} like points, got {t.shape}")
+        raise QualityError(f"tangents: expected shape {args[0].shape} like points, got {t.shape}")
     return _core.quality_grasp_wrenches(*args, np.ascontiguousarray(t))
 
 
@@ -209,7 +212,7 @@ def pyramid_tangents(normals: ArrayLike, conventions: str = "paper") -> np.ndarr
     if n.ndim == 1 and n.shape == (3,):
         n = n.reshape(1, 3)
     if n.ndim != 2 or n.shape[1] != 3:
-        raise ValueError(f"normals: expected shape (n, 3), got {n.shape}")
+        raise QualityError(f"normals: expected shape (n, 3), got {n.shape}")
     return _core.quality_pyramid_tangents(n, conventions)
 
 
@@ -247,7 +250,7 @@ def volume(wrenches: ArrayLike) -> float:
     Quickhull); 0 when the set does not span 6D. Force closure is not required.
 
     The hull is computed of the set scaled to unit size by a power of two (exact) and its
-    volume scaled back, so sets of any magnitude work; raises ValueError when the volume is
+    volume scaled back, so sets of any magnitude work; raises QualityError when the volume is
     beyond float64's range, or for more than ``MAX_VOLUME_WRENCHES`` wrenches."""
     w = _wrench_array(wrenches, limit=MAX_VOLUME_WRENCHES)
     if len(w) == 0 or not np.all(np.isfinite(w)):
@@ -261,7 +264,7 @@ def volume(wrenches: ArrayLike) -> float:
         return v
     log2 = math.log2(v) + 6 * exp
     if not -1021 < log2 < 1024:
-        raise ValueError(
+        raise QualityError(
             f"wrenches: the hull's volume is about 2^{log2:.0f} (10^{log2 * math.log10(2):.0f}),"
             " beyond float64's range; scale the wrenches first"
         )
@@ -320,7 +323,9 @@ def grasp_quality(
     module documentation), the planner's measures; 0 without force closure. ``conventions``
     orients the pyramids as the planner does under them (:func:`pyramid_tangents`)."""
     if not isinstance(measure, str) or measure not in MEASURES:
-        raise ValueError(f"measure: expected one of {', '.join(MEASURES)}, got {excerpt(measure)}")
+        raise QualityError(
+            f"measure: expected one of {', '.join(MEASURES)}, got {excerpt(measure)}"
+        )
     args = _contact_args(points, normals, friction, center, max_radius, edges, soft_finger)
     mu = args[2]
     per_contact = np.where(mu > 0, args[5], 1) * (2 if args[6] else 1)

@@ -18,16 +18,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from primgrasp.errors import ResultsError
 from primgrasp.excerpt import clip, excerpt
 from primgrasp.quality import MEASURES
 from primgrasp.scene import CONVENTIONS
-from primgrasp.typed import MAX_FRICTION_EDGES, OUTCOMES
+from primgrasp.typed import MAX_FRICTION_EDGES, MIN_FRICTION_EDGES, OUTCOMES
 
 SCHEMA_VERSION = 1
-
-
-class ResultsError(ValueError):
-    """A results file that cannot be read or does not follow the schema."""
 
 
 @dataclass(frozen=True)
@@ -382,10 +379,12 @@ class _Check:
         planner = self.mapping(scene.get("planner", {}), "scene.planner")
         if "friction_edges" in planner:
             e = planner["friction_edges"]
-            if isinstance(e, bool) or not isinstance(e, int) or not 3 <= e <= MAX_FRICTION_EDGES:
+            ok = isinstance(e, int) and not isinstance(e, bool)
+            if not (ok and MIN_FRICTION_EDGES <= e <= MAX_FRICTION_EDGES):
                 raise self.fail(
                     "scene.planner.friction_edges",
-                    f"expected an integer 3 to {MAX_FRICTION_EDGES}, got {excerpt(e)}",
+                    f"expected an integer {MIN_FRICTION_EDGES} to {MAX_FRICTION_EDGES},"
+                    f" got {excerpt(e)}",
                 )
         conv = planner.get("conventions")
         if conv is not None and (not isinstance(conv, str) or conv not in CONVENTIONS):

@@ -26,17 +26,19 @@ import trimesh
 import yaml
 
 from primgrasp import _core
+from primgrasp.errors import SceneError
 from primgrasp.excerpt import clip, excerpt
 from primgrasp.hands import BUILTIN_HANDS, Hand, HandError, load_hand
 from primgrasp.meshcheck import MeshFileError, check_mesh_file
 from primgrasp.typed import (
+    DEFAULT_FRICTION_EDGES,
     DENSITIES,
     MATERIALS,
     MAX_COORDINATE,
     MAX_FRICTION_EDGES,
+    MIN_FRICTION_EDGES,
     MIN_SIZE,
     PRIMITIVE_TYPES,
-    QUATERNION_NORM_TOL,
 )
 from primgrasp.workcell import Workcell, parse_workcell, warn_overlaps
 
@@ -56,10 +58,6 @@ HAND_KEYS: tuple[str, ...] = (
 
 # A mesh smaller than this (m) across is warned about: the Barrett hand's fingers are wider.
 SMALL_OBJECT: float = 0.005
-
-
-class SceneError(ValueError):
-    """A scene file or scene value that is not valid; the message names the field."""
 
 
 @dataclass(frozen=True)
@@ -157,7 +155,7 @@ class Scene:
     hand_materials: Mapping[str, str] = field(default_factory=dict)
     friction: tuple[tuple[str, str, float], ...] = ()
     density: str = "default"
-    friction_edges: int = 8
+    friction_edges: int = DEFAULT_FRICTION_EDGES
     source: str = "<memory>"
     workcell: Workcell = field(default_factory=Workcell)
     conventions: str = "paper"
@@ -238,16 +236,10 @@ class _Reader:
         self.unknown_keys(m, ("position", "wxyz"), where)
         pos = self.vector(m.get("position", [0, 0, 0]), 3, f"{where}.position")
         q = self.vector(m.get("wxyz", [1, 0, 0, 0]), 4, f"{where}.wxyz")
-        norm = math.sqrt(sum(c * c for c in q))
-        if abs(norm - 1.0) > QUATERNION_NORM_TOL:
-            raise self.fail(
-                f"{where}.wxyz",
-                f"must be a unit quaternion (w, x, y, z), norm within {QUATERNION_NORM_TOL} of 1"
-                f" (it is then normalised), got norm {norm:.6g}",
-            )
-        qn = tuple(c / norm for c in q)
-        if qn[0] < 0:
-            qn = tuple(-c for c in qn)
+        try:  # the core's check (QUATERNION_NORM_TOL), normalised with w >= 0
+            qn = tuple(_core.unit_quaternion(list(q), f"{where}.wxyz"))
+        except SceneError as e:
+            raise SceneError(f"{self.source}: {e}") from None
         return pos, qn
 
     def sampling(self, value: Any, where: str, ptype: str) -> Sampling:
@@ -258,20 +250,6 @@ class _Reader:
         divisions = self.integer(m.get("divisions", base.divisions), f"{where}.divisions")
         rotations = self.integer(m.get("rotations", base.rotations), f"{where}.rotations")
         flips = self.integer(m.get("flips", base.flips), f"{where}.flips")
-        if planes < 1 or planes % 2 == 0:
-            raise self.fail(f"{where}.planes", f"must be odd and >= 1, got {planes}")
-        if divisions < 2 or divisions % 2:
-            raise self.fail(f"{where}.divisions", f"must be even and >= 2, got {divisions}")
-        if rotations < 1:
-            raise self.fail(f"{where}.rotations", f"must be >= 1, got {rotations}")
-        if ptype in ("sphere", "cylinder", "cone") and rotations % 3 == 0:
-            raise self.fail(
-                f"{where}.rotations",
-                f"must not be a multiple of 3 (the spherical preshape is 3-fold symmetric), "
-                f"got {rotations}",
-            )
-        if flips not in (1, 2):
-            raise self.fail(f"{where}.flips", f"must be 1 or 2, got {flips}")
         box_planes = None
         if "box_planes" in m:
             raw = m["box_planes"]
@@ -280,10 +258,11 @@ class _Reader:
                     f"{where}.box_planes", f"expected 3 odd integers, got {excerpt(raw)}"
                 )
             bp = tuple(self.integer(v, f"{where}.box_planes[{i}]") for i, v in enumerate(raw))
-            for i, v in enumerate(bp):
-                if v < 1 or v % 2 == 0:
-                    raise self.fail(f"{where}.box_planes[{i}]", f"must be odd and >= 1, got {v}")
             box_planes = (bp[0], bp[1], bp[2])
+        # The paper's rules are the core's (SamplingParams::validate): the first one broken.
+        broken = _core.sampling_rule_error(ptype, planes, divisions, rotations, flips, box_planes)
+        if broken is not None:
+            raise self.fail(f"{where}.{broken[0]}", broken[1])
         return Sampling(planes, divisions, rotations, flips, box_planes)
 
     def primitive(self, value: Any, where: str) -> Primitive:
@@ -611,9 +590,12 @@ def scene_from_dict(doc: Any, *, source: str = "<dict>", base_dir: Path | None =
             "planner.conventions",
             f"expected one of {', '.join(CONVENTIONS)}, got {excerpt(conventions)}",
         )
-    edges = r.integer(p.get("friction_edges", 8), "planner.friction_edges")
-    if not 3 <= edges <= MAX_FRICTION_EDGES:
-        raise r.fail("planner.friction_edges", f"expected 3 to {MAX_FRICTION_EDGES}, got {edges}")
+    edges = r.integer(p.get("friction_edges", DEFAULT_FRICTION_EDGES), "planner.friction_edges")
+    if not MIN_FRICTION_EDGES <= edges <= MAX_FRICTION_EDGES:
+        raise r.fail(
+            "planner.friction_edges",
+            f"expected {MIN_FRICTION_EDGES} to {MAX_FRICTION_EDGES}, got {edges}",
+        )
     workcell = parse_workcell(r, dict(top), dict(o), base)
     _check_materials(r, material, mats, pairs, workcell)
     warn_overlaps(source, mesh, workcell)

@@ -93,6 +93,11 @@ impl FrictionTable {
         })
     }
 
+    /// Every pair (a, b, mu) of the table, each once with `a <= b`, sorted.
+    pub fn pairs(&self) -> impl Iterator<Item = (&str, &str, f64)> {
+        self.pairs.iter().map(|((a, b), mu)| (a.as_str(), b.as_str(), *mu))
+    }
+
     /// Every material named in the table, sorted.
     pub fn materials(&self) -> Vec<String> {
         let mut m: Vec<String> = self.pairs.keys().flat_map(|(a, b)| [a.clone(), b.clone()]).collect();

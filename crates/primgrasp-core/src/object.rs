@@ -78,7 +78,7 @@ impl GraspObject {
         if !(mass.is_finite() && mass > 0.0) {
             return Err(ObjectError::Mass(mass));
         }
-        let max_radius = vertices.iter().map(|v| (v - cog).norm()).fold(0.0, f64::max);
+        let max_radius = max_radius(&vertices, &cog);
         let solid = closed_and_oriented(&triangles)
             .then(|| TriMesh::with_flags(vertices.clone(), triangles.clone(), TriMeshFlags::HALF_EDGE_TOPOLOGY | TriMeshFlags::ORIENTED).ok())
             .flatten()
@@ -91,6 +91,12 @@ impl GraspObject {
     pub fn bounding_radius(&self) -> f64 {
         self.mesh.local_aabb().half_extents().norm()
     }
+}
+
+/// The largest distance (m) from `cog` to a vertex: [`GraspObject::max_radius`], the torque
+/// scale of the wrench space (0 without vertices).
+pub fn max_radius(vertices: &[Pt3], cog: &Pt3) -> f64 {
+    vertices.iter().map(|v| (v - cog).norm()).fold(0.0, f64::max)
 }
 
 /// True when every directed edge appears exactly once and its reverse exactly once: the mesh is

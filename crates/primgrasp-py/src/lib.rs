@@ -12,7 +12,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use numpy::PyReadonlyArray2;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -33,12 +33,12 @@ type ObstacleArg<'py> = (String, PyReadonlyArray2<'py, f64>, PyReadonlyArray2<'p
 fn triangles_from(a: &PyReadonlyArray2<i64>, n: usize, what: &str) -> PyResult<Vec<[u32; 3]>> {
     let tris = a.as_array();
     if tris.ncols() != 3 {
-        return Err(value_error(format!("{what}: expected shape (m, 3), got {:?}", tris.shape())));
+        return Err(scene_error(format!("{what}: expected shape (m, 3), got {:?}", tris.shape())));
     }
     let mut faces = Vec::with_capacity(tris.nrows());
     for r in tris.rows() {
         if r.iter().any(|&i| i < 0 || i >= n as i64) {
-            return Err(value_error(format!("{what}: index out of range 0..{n} in {:?}", r.to_vec())));
+            return Err(scene_error(format!("{what}: index out of range 0..{n} in {:?}", r.to_vec())));
         }
         faces.push([r[0] as u32, r[1] as u32, r[2] as u32]);
     }
@@ -54,13 +54,10 @@ fn build_workcell(object_pose: Option<([f64; 3], [f64; 4])>, obstacles: Vec<Obst
         let verts = vertices_from(&v, &format!("obstacles[{i}].vertices"))?;
         let faces = triangles_from(&t, verts.len(), &format!("obstacles[{i}].triangles"))?;
         let pose = pose_arg(p, q, &format!("obstacles[{i}]"))?;
-        w.obstacles.push(Obstacle::new(&name, verts, faces, pose, &material).map_err(value_error)?);
+        w.obstacles.push(Obstacle::new(&name, verts, faces, pose, &material).map_err(scene_error)?);
     }
     if let Some((name, p, q)) = arm {
-        if name != "puma560" {
-            return Err(value_error(format!("arm.name: expected puma560, got {name:?}")));
-        }
-        w.arm = Some(primgrasp_core::arm::puma560(pose_arg(p, q, "arm")?));
+        w.arm = Some(builtin_arm(&name, pose_arg(p, q, "arm")?, "arm.name")?);
     }
     Ok(w)
 }
@@ -77,16 +74,39 @@ const QUATERNION_NORM_TOL: f64 = 1e-3;
 /// within [`MAX_COORDINATE`], a unit quaternion within [`QUATERNION_NORM_TOL`].
 fn pose_arg(position: [f64; 3], wxyz: [f64; 4], what: &str) -> PyResult<Pose> {
     if !position.iter().all(|x| x.is_finite() && x.abs() <= MAX_COORDINATE) {
-        return Err(value_error(format!("{what}.position: expected finite metres within {MAX_COORDINATE:e} of the origin, got {position:?}")));
+        return Err(scene_error(format!("{what}.position: expected finite metres within {MAX_COORDINATE:e} of the origin, got {position:?}")));
     }
+    Ok(pose_from_wxyz(position, unit_wxyz(wxyz, &format!("{what}.wxyz"))?))
+}
+
+/// `wxyz` normalised, with w >= 0 (q and -q are one rotation), when its norm is within
+/// [`QUATERNION_NORM_TOL`] of 1: the one quaternion check of the bindings and the scene files.
+fn unit_wxyz(wxyz: [f64; 4], what: &str) -> PyResult<[f64; 4]> {
     let norm = wxyz.iter().map(|c| c * c).sum::<f64>().sqrt();
-    let unit = (norm - 1.0).abs() <= QUATERNION_NORM_TOL;
-    if !unit {
-        return Err(value_error(format!(
-            "{what}.wxyz: expected a unit quaternion (w, x, y, z), norm within {QUATERNION_NORM_TOL} of 1, got {wxyz:?} (norm {norm:.6})"
+    if !(norm - 1.0).abs().le(&QUATERNION_NORM_TOL) {
+        return Err(scene_error(format!(
+            "{what}: expected a unit quaternion (w, x, y, z), norm within {QUATERNION_NORM_TOL} of 1 (it is then normalised), got norm {norm:.6}"
         )));
     }
-    Ok(pose_from_wxyz(position, wxyz))
+    let sign = if wxyz[0] < 0.0 { -1.0 } else { 1.0 };
+    Ok(wxyz.map(|c| sign * c / norm))
+}
+
+/// `wxyz` (w, x, y, z) normalised with w >= 0; a SceneError naming `what` unless its norm is
+/// within `QUATERNION_NORM_TOL` of 1.
+#[pyfunction]
+#[pyo3(name = "unit_quaternion", signature = (wxyz, what = "wxyz"))]
+fn py_unit_quaternion(wxyz: [f64; 4], what: &str) -> PyResult<[f64; 4]> {
+    unit_wxyz(wxyz, what)
+}
+
+/// `"a, b or c"`: a list of names as the error messages write it.
+fn or_list(names: &[&str]) -> String {
+    match names.split_last() {
+        Some((last, [])) => (*last).to_owned(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    }
 }
 
 /// A primitive as Python passes it: (type, dimensions, position, wxyz).
@@ -94,8 +114,36 @@ type PrimitiveArg = (String, Vec<f64>, [f64; 3], [f64; 4]);
 /// Sampling parameters as Python passes them: (planes, divisions, rotations, flips, box planes).
 type SamplingArg = (u32, u32, u32, u32, Option<[u32; 3]>);
 
-fn value_error(msg: impl Into<String>) -> PyErr {
-    PyValueError::new_err(msg.into())
+// The error classes of `primgrasp.errors` (each a `PrimgraspError`, a `ValueError`), imported
+// when first raised: every error of these bindings is one of them, by domain.
+pyo3::import_exception!(primgrasp.errors, SceneError);
+pyo3::import_exception!(primgrasp.errors, HandError);
+pyo3::import_exception!(primgrasp.errors, PlanError);
+pyo3::import_exception!(primgrasp.errors, QualityError);
+
+/// A scene input (mesh, primitives, sampling, materials, workcell, arm) that is not valid.
+fn scene_error(msg: impl Into<String>) -> PyErr {
+    SceneError::new_err(msg.into())
+}
+
+/// A hand (built-in name and parameters, spec, preshape name) that is not valid.
+fn hand_error(msg: impl Into<String>) -> PyErr {
+    HandError::new_err(msg.into())
+}
+
+/// A planner option (density, conventions, threads, friction edges, limits) that is not valid.
+fn plan_error(msg: impl Into<String>) -> PyErr {
+    PlanError::new_err(msg.into())
+}
+
+/// A core plan error as its domain's class: sampling and materials belong to the scene, the
+/// rest (options, the candidate limit, a cancelled plan) to the planner.
+fn from_plan_error(e: core_plan::PlanError) -> PyErr {
+    use core_plan::PlanError as E;
+    match e {
+        E::Sampling(_) | E::Material(_) => scene_error(e.to_string()),
+        _ => plan_error(e.to_string()),
+    }
 }
 
 fn primitive_from_arg(i: usize, (kind, dims, position, wxyz): &PrimitiveArg) -> PyResult<Primitive> {
@@ -103,7 +151,7 @@ fn primitive_from_arg(i: usize, (kind, dims, position, wxyz): &PrimitiveArg) -> 
         if dims.len() == n {
             Ok(())
         } else {
-            Err(value_error(format!("primitives[{i}]: a {kind} takes {n} dimensions, got {}", dims.len())))
+            Err(scene_error(format!("primitives[{i}]: a {kind} takes {n} dimensions, got {}", dims.len())))
         }
     };
     let shape = match kind.as_str() {
@@ -123,20 +171,20 @@ fn primitive_from_arg(i: usize, (kind, dims, position, wxyz): &PrimitiveArg) -> 
             need(2)?;
             PrimitiveShape::Cone { radius: dims[0], height: dims[1] }
         }
-        other => return Err(value_error(format!("primitives[{i}].type: expected box, sphere, cylinder or cone, got {other:?}"))),
+        other => return Err(scene_error(format!("primitives[{i}].type: expected {}, got {other:?}", or_list(&PrimitiveShape::KINDS)))),
     };
     if let Some(d) = dims.iter().find(|d| !(d.is_finite() && **d > 0.0 && **d <= MAX_COORDINATE)) {
-        return Err(value_error(format!("primitives[{i}]: dimensions must be finite, > 0 and at most {MAX_COORDINATE:e} m, got {d}")));
+        return Err(scene_error(format!("primitives[{i}]: dimensions must be finite, > 0 and at most {MAX_COORDINATE:e} m, got {d}")));
     }
     Ok(Primitive { shape, pose: pose_arg(*position, *wxyz, &format!("primitives[{i}]"))? })
 }
 
 fn density_from(name: &str) -> PyResult<Density> {
-    Density::from_name(name).ok_or_else(|| value_error(format!("density: expected coarse, default or fine, got {name:?}")))
+    Density::from_name(name).ok_or_else(|| plan_error(format!("density: expected {}, got {name:?}", or_list(&Density::ALL.map(Density::name)))))
 }
 
 fn conventions_from(name: &str) -> PyResult<Conventions> {
-    Conventions::from_name(name).ok_or_else(|| value_error(format!("conventions: expected {}, got {name:?}", Conventions::NAMES.join(" or "))))
+    Conventions::from_name(name).ok_or_else(|| plan_error(format!("conventions: expected {}, got {name:?}", Conventions::NAMES.join(" or "))))
 }
 
 fn overrides_from(overrides: Vec<Option<SamplingArg>>) -> Vec<Option<SamplingParams>> {
@@ -257,7 +305,7 @@ fn build_hand(base: Option<&PyHand>, link_materials: Vec<(String, String)>) -> P
             continue;
         }
         let names = hand.link_names().join(", ");
-        let l = hand.link_by_name_mut(&link).ok_or_else(|| value_error(format!("hand.materials: no link {link:?}; links: {names}")))?;
+        let l = hand.link_by_name_mut(&link).ok_or_else(|| scene_error(format!("hand.materials: no link {link:?}; links: {names}")))?;
         l.material = material;
     }
     Ok(hand)
@@ -386,13 +434,13 @@ impl PyHand {
 
     /// The preshape a rule asking for `name` gets on this hand (itself, or its fallback).
     fn preshape_used(&self, name: &str) -> PyResult<&'static str> {
-        let p = Preshape::from_name(name).ok_or_else(|| value_error(format!("preshape: unknown {name:?}")))?;
+        let p = Preshape::from_name(name).ok_or_else(|| hand_error(format!("preshape: unknown {name:?}")))?;
         Ok(self.model.preshape_used(p).unwrap_or(p).name())
     }
 
     /// Joint values (name -> rad or m) of the open state of preshape `name`.
     fn preshape_joints(&self, name: &str) -> PyResult<Vec<(String, f64)>> {
-        let p = Preshape::from_name(name).ok_or_else(|| value_error(format!("preshape: unknown {name:?}")))?;
+        let p = Preshape::from_name(name).ok_or_else(|| hand_error(format!("preshape: unknown {name:?}")))?;
         Ok(self.model.joint_values(self.model.open_state(p)))
     }
 
@@ -423,7 +471,7 @@ impl PyHand {
     /// The number of link pairs checked against each other while closing from preshape `name`
     /// (pairs joined by a joint, excluded by the file, or touching when open are not).
     fn self_collision_pairs(&self, name: &str) -> PyResult<Vec<(String, String)>> {
-        let p = Preshape::from_name(name).ok_or_else(|| value_error(format!("preshape: unknown {name:?}")))?;
+        let p = Preshape::from_name(name).ok_or_else(|| hand_error(format!("preshape: unknown {name:?}")))?;
         let cm = primgrasp_core::closing::ClosingModel::new(&self.model, primgrasp_core::simulate::SimSettings::default().gap);
         let names = self.model.link_names();
         Ok(cm.pairs(self.model.preshape_used(p).unwrap_or(p)).iter().map(|&(a, b)| (names[a].clone(), names[b].clone())).collect())
@@ -448,7 +496,7 @@ fn builtin_hand(name: &str, params: Option<std::collections::HashMap<String, Vec
                 if v.len() == 1 {
                     Ok(v[0])
                 } else {
-                    Err(value_error(format!("{k}: expected one number, got {}", v.len())))
+                    Err(hand_error(format!("{k}: expected one number, got {}", v.len())))
                 }
             };
             match k.as_str() {
@@ -458,40 +506,40 @@ fn builtin_hand(name: &str, params: Option<std::collections::HashMap<String, Vec
                 "pad_length" => p.pad_length = one()?,
                 "finger_thickness" => p.finger_thickness = one()?,
                 "palm_size" if v.len() == 3 => p.palm_size = [v[0], v[1], v[2]],
-                "palm_size" => return Err(value_error(format!("palm_size: expected 3 numbers, got {}", v.len()))),
+                "palm_size" => return Err(hand_error(format!("palm_size: expected 3 numbers, got {}", v.len()))),
                 other => {
-                    return Err(value_error(format!(
+                    return Err(hand_error(format!(
                         "{other}: unknown parallel_jaw parameter; expected stroke, finger_length, pad_width, pad_length, finger_thickness or palm_size"
                     )))
                 }
             }
         }
-        p.validate().map_err(value_error)?;
+        p.validate().map_err(hand_error)?;
         return Ok(PyHand { model: Arc::new(parallel_jaw(&p)) });
     }
     if !params.is_empty() {
-        return Err(value_error(format!("hand {name:?} takes no parameters")));
+        return Err(hand_error(format!("hand {name:?} takes no parameters")));
     }
     primgrasp_core::hand::builtin(name)
         .map(|m| PyHand { model: Arc::new(m) })
-        .ok_or_else(|| value_error(format!("no built-in hand {name:?}; expected one of {}", primgrasp_core::hand::BUILTIN_HANDS.join(", "))))
+        .ok_or_else(|| hand_error(format!("no built-in hand {name:?}; expected one of {}", primgrasp_core::hand::BUILTIN_HANDS.join(", "))))
 }
 
 /// Compile a hand spec (`docs/hand-spec.md`) given as JSON text. Errors name the field.
 #[pyfunction]
 fn compile_hand(spec_json: &str) -> PyResult<PyHand> {
-    let spec = HandSpec::from_json(spec_json).map_err(|e| value_error(e.to_string()))?;
-    let model = spec.compile().map_err(|e| value_error(e.to_string()))?;
+    let spec = HandSpec::from_json(spec_json).map_err(|e| hand_error(e.to_string()))?;
+    let model = spec.compile().map_err(|e| hand_error(e.to_string()))?;
     Ok(PyHand { model: Arc::new(model) })
 }
 
 fn vertices_from(a: &PyReadonlyArray2<f64>, what: &str) -> PyResult<Vec<Pt3>> {
     let a = a.as_array();
     if a.ncols() != 3 {
-        return Err(value_error(format!("{what}: expected shape (n, 3), got {:?}", a.shape())));
+        return Err(scene_error(format!("{what}: expected shape (n, 3), got {:?}", a.shape())));
     }
     if let Some((i, r)) = a.rows().into_iter().enumerate().find(|(_, r)| !r.iter().all(|x| x.is_finite() && x.abs() <= MAX_COORDINATE)) {
-        return Err(value_error(format!("{what}[{i}]: expected finite metres within {MAX_COORDINATE:e} of the origin, got {:?}", r.to_vec())));
+        return Err(scene_error(format!("{what}[{i}]: expected finite metres within {MAX_COORDINATE:e} of the origin, got {:?}", r.to_vec())));
     }
     Ok(a.rows().into_iter().map(|r| Pt3::new(r[0], r[1], r[2])).collect())
 }
@@ -531,21 +579,21 @@ fn plan<'py>(
     let faces = triangles_from(&triangles, verts.len(), "triangles")?;
     let prims = primitives.iter().enumerate().map(|(i, p)| primitive_from_arg(i, p)).collect::<PyResult<Vec<_>>>()?;
     if !cog.iter().all(|x| x.is_finite() && x.abs() <= MAX_COORDINATE) {
-        return Err(value_error(format!("cog: expected finite metres within {MAX_COORDINATE:e} of the origin, got {cog:?}")));
+        return Err(scene_error(format!("cog: expected finite metres within {MAX_COORDINATE:e} of the origin, got {cog:?}")));
     }
     let object = GraspObject::new("object", verts, faces, prims, &material, mass, Pt3::new(cog[0], cog[1], cog[2]))
-        .map_err(|e| value_error(e.to_string()))?;
+        .map_err(|e| scene_error(e.to_string()))?;
     let mut friction = FrictionTable::default();
     for (a, b, mu) in friction_pairs {
         if !(mu.is_finite() && mu >= 0.0) {
-            return Err(value_error(format!("friction ({a}, {b}): must be finite and >= 0, got {mu}")));
+            return Err(scene_error(format!("friction ({a}, {b}): must be finite and >= 0, got {mu}")));
         }
         friction.set(&a, &b, mu);
     }
     let workcell = build_workcell(object_pose, obstacles, arm)?;
     let scene = Arc::new(Scene { hand: build_hand(hand.as_deref(), link_materials)?, object, friction, workcell });
     let options = PlanOptions { density: density_from(density)?, conventions, sampling_overrides: overrides_from(overrides), threads, friction_edges, measure, max_candidates: max_candidates.unwrap_or(core_plan::DEFAULT_MAX_CANDIDATES), ..Default::default() };
-    let total = core_plan::candidates(&scene, &options).map_err(|e| value_error(e.to_string()))?.len();
+    let total = core_plan::candidates(&scene, &options).map_err(from_plan_error)?.len();
     let counter = Arc::new(AtomicUsize::new(0));
     let cancel = Arc::new(AtomicBool::new(false));
     let worker = {
@@ -569,7 +617,7 @@ fn plan<'py>(
         }
         reported = done;
     }
-    let result = worker.join().map_err(|_| PyRuntimeError::new_err("the planner thread panicked"))?.map_err(|e| value_error(e.to_string()))?;
+    let result = worker.join().map_err(|_| PyRuntimeError::new_err("the planner thread panicked"))?.map_err(from_plan_error)?;
     if let Some(cb) = &progress {
         cb.call1(py, (total, total))?;
     }
@@ -587,14 +635,60 @@ fn generate_candidates<'py>(py: Python<'py>, primitives: Vec<PrimitiveArg>, dens
         ov = vec![None; prims.len()];
     }
     if ov.len() != prims.len() {
-        return Err(value_error(format!("overrides: expected {} entries, got {}", prims.len(), ov.len())));
+        return Err(scene_error(format!("overrides: expected {} entries, got {}", prims.len(), ov.len())));
     }
-    let cands = primgrasp_core::primitives::rules::generate_all_with(&prims, density_from(density)?, &ov, conventions).map_err(|e| value_error(e.to_string()))?;
+    let cands = primgrasp_core::primitives::rules::generate_all_with(&prims, density_from(density)?, &ov, conventions).map_err(|e| scene_error(e.to_string()))?;
     let out = PyList::empty(py);
     for c in &cands {
         out.append(candidate_dict(py, c)?)?;
     }
     Ok(out)
+}
+
+/// The paper's sampling rules (`SamplingParams::validate`) for a primitive of type `kind`:
+/// None when the counts are valid, else (field, rule) for the first that breaks a rule
+/// (`field` is `planes`, `box_planes[i]`, `divisions`, `rotations` or `flips`). Counts
+/// outside 0..2^32 are checked as 0, which breaks every rule.
+#[pyfunction]
+#[pyo3(signature = (kind, planes, divisions, rotations, flips, box_planes=None))]
+fn sampling_rule_error(kind: &str, planes: i64, divisions: i64, rotations: i64, flips: i64, box_planes: Option<[i64; 3]>) -> PyResult<Option<(String, String)>> {
+    use primgrasp_core::primitives::sampling::SamplingError as E;
+    let count = |v: i64| u32::try_from(v).unwrap_or(0);
+    // Only the kind matters to the rules (the multiple-of-3 rule); the sizes are placeholders.
+    let shape = match kind {
+        "box" => PrimitiveShape::Box { size: [1.0; 3] },
+        "sphere" => PrimitiveShape::Sphere { radius: 1.0 },
+        "cylinder" => PrimitiveShape::Cylinder { radius: 1.0, height: 1.0 },
+        "cone" => PrimitiveShape::Cone { radius: 1.0, height: 1.0 },
+        other => return Err(scene_error(format!("type: expected {}, got {other:?}", or_list(&PrimitiveShape::KINDS)))),
+    };
+    let mut s = SamplingParams::new(count(planes), count(divisions), count(rotations), count(flips));
+    if let Some(b) = box_planes {
+        s = s.with_box_planes(b.map(count));
+    }
+    let Err(e) = s.validate(&shape) else { return Ok(None) };
+    let axis = |a: &str| ["x", "y", "z"].iter().position(|x| *x == a).unwrap_or(0);
+    let (field, raw) = match &e {
+        E::Planes(_) => ("planes".to_owned(), planes),
+        E::BoxPlanes { axis: a, .. } => (format!("box_planes[{}]", axis(a)), box_planes.map_or(planes, |b| b[axis(a)])),
+        E::Divisions(_) => ("divisions".to_owned(), divisions),
+        E::Rotations(_) | E::RotationsMultipleOfThree { .. } => ("rotations".to_owned(), rotations),
+        _ => ("flips".to_owned(), flips),
+    };
+    // The rule alone ("must be odd and >= 1, got 2"): the field is named apart, and the core's
+    // message quotes the u32 it checked where the count as written is wanted.
+    let msg = e.to_string();
+    let rule = msg.find("must").map_or(msg.as_str(), |i| &msg[i..]);
+    let msg = rule.rsplit_once(" (got ").map_or(rule.to_owned(), |(head, _)| format!("{head}, got {raw}"));
+    Ok(Some((field, msg)))
+}
+
+/// The largest distance (m) from `cog` (3,) to a vertex of `vertices` (n, 3): the object's
+/// torque scale (`GraspObject::max_radius`, the `max_radius` of the quality functions).
+#[pyfunction]
+fn object_max_radius(vertices: PyReadonlyArray2<'_, f64>, cog: [f64; 3]) -> PyResult<f64> {
+    let verts = vertices_from(&vertices, "vertices")?;
+    Ok(primgrasp_core::object::max_radius(&verts, &Pt3::new(cog[0], cog[1], cog[2])))
 }
 
 /// The automatic sampling parameters of one primitive: a dict with `planes`, `divisions`,
@@ -613,16 +707,17 @@ fn automatic_sampling<'py>(py: Python<'py>, primitive: PrimitiveArg, density: &s
     Ok(d)
 }
 
-fn builtin_arm(name: &str, position: [f64; 3], wxyz: [f64; 4]) -> PyResult<primgrasp_core::arm::SerialArm> {
+/// A built-in arm (`primgrasp_core::arm::BUILTIN_ARMS`) with its base at `base`.
+fn builtin_arm(name: &str, base: Pose, what: &str) -> PyResult<primgrasp_core::arm::SerialArm> {
     match name {
-        "puma560" => Ok(primgrasp_core::arm::puma560(pose_from_wxyz(position, wxyz))),
-        other => Err(value_error(format!("arm: expected puma560, got {other:?}"))),
+        primgrasp_core::arm::puma560::NAME => Ok(primgrasp_core::arm::puma560(base)),
+        other => Err(scene_error(format!("{what}: expected {}, got {other:?}", or_list(&primgrasp_core::arm::BUILTIN_ARMS)))),
     }
 }
 
 fn arm_joints_checked(arm: &primgrasp_core::arm::SerialArm, q: &[f64]) -> PyResult<()> {
     if q.len() != arm.dof() {
-        return Err(value_error(format!("joints: {} takes {} values, got {}", arm.name, arm.dof(), q.len())));
+        return Err(scene_error(format!("joints: {} takes {} values, got {}", arm.name, arm.dof(), q.len())));
     }
     Ok(())
 }
@@ -631,7 +726,7 @@ fn arm_joints_checked(arm: &primgrasp_core::arm::SerialArm, q: &[f64]) -> PyResu
 /// joint values `q` (rad).
 #[pyfunction]
 fn arm_palm_pose(name: &str, position: [f64; 3], wxyz: [f64; 4], q: Vec<f64>) -> PyResult<([f64; 3], [f64; 4])> {
-    let arm = builtin_arm(name, position, wxyz)?;
+    let arm = builtin_arm(name, pose_from_wxyz(position, wxyz), "arm")?;
     arm_joints_checked(&arm, &q)?;
     Ok(pose_to_wxyz(&arm.tool_pose(&q)))
 }
@@ -641,7 +736,7 @@ fn arm_palm_pose(name: &str, position: [f64; 3], wxyz: [f64; 4], q: Vec<f64>) ->
 #[pyfunction]
 #[allow(clippy::type_complexity)]
 fn arm_links(name: &str, position: [f64; 3], wxyz: [f64; 4], q: Vec<f64>) -> PyResult<Vec<(String, Vec<Vec<Vec<f64>>>, [f64; 3], [f64; 4])>> {
-    let arm = builtin_arm(name, position, wxyz)?;
+    let arm = builtin_arm(name, pose_from_wxyz(position, wxyz), "arm")?;
     arm_joints_checked(&arm, &q)?;
     let frames = arm.forward(&q);
     Ok(arm
@@ -658,7 +753,7 @@ fn arm_links(name: &str, position: [f64; 3], wxyz: [f64; 4], q: Vec<f64>) -> PyR
 /// Every inverse-kinematics solution (rad) of a built-in arm for a world palm pose.
 #[pyfunction]
 fn arm_inverse(name: &str, position: [f64; 3], wxyz: [f64; 4], palm_position: [f64; 3], palm_wxyz: [f64; 4]) -> PyResult<Vec<Vec<f64>>> {
-    let arm = builtin_arm(name, position, wxyz)?;
+    let arm = builtin_arm(name, pose_from_wxyz(position, wxyz), "arm")?;
     Ok(arm.inverse(&pose_from_wxyz(palm_position, palm_wxyz)))
 }
 
@@ -676,6 +771,22 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(builtin_hand, m)?)?;
     m.add_function(wrap_pyfunction!(compile_hand, m)?)?;
     m.add("CONVENTIONS", Conventions::NAMES.to_vec())?;
+    // Every name list and limit Python checks against: the core is their one home.
+    m.add("DENSITIES", Density::ALL.map(Density::name).to_vec())?;
+    m.add("PRIMITIVE_TYPES", PrimitiveShape::KINDS.to_vec())?;
+    m.add("OUTCOMES", primgrasp_core::simulate::Outcome::ALL.map(|o| o.name()).to_vec())?;
+    m.add("PRESHAPES", Preshape::ALL.map(Preshape::name).to_vec())?;
+    m.add("MATERIALS", primgrasp_core::material::DEFAULT_MATERIALS.to_vec())?;
+    m.add("FRICTION_TABLE", FrictionTable::default().pairs().map(|(a, b, mu)| (a.to_owned(), b.to_owned(), mu)).collect::<Vec<_>>())?;
+    m.add("BUILTIN_ARMS", primgrasp_core::arm::BUILTIN_ARMS.to_vec())?;
+    m.add("MIN_FRICTION_EDGES", primgrasp_core::quality::WrenchParams::MIN_EDGES)?;
+    m.add("DEFAULT_FRICTION_EDGES", primgrasp_core::quality::WrenchParams::DEFAULT_EDGES)?;
+    m.add("QUATERNION_NORM_TOL", QUATERNION_NORM_TOL)?;
+    m.add("MAX_COORDINATE", MAX_COORDINATE)?;
+    m.add("MAX_SAMPLING_CANDIDATES", primgrasp_core::primitives::sampling::MAX_CANDIDATES)?;
+    m.add_function(wrap_pyfunction!(py_unit_quaternion, m)?)?;
+    m.add_function(wrap_pyfunction!(sampling_rule_error, m)?)?;
+    m.add_function(wrap_pyfunction!(object_max_radius, m)?)?;
     m.add("BUILTIN_HANDS", primgrasp_core::hand::BUILTIN_HANDS.to_vec())?;
     m.add_function(wrap_pyfunction!(arm_palm_pose, m)?)?;
     m.add_function(wrap_pyfunction!(arm_links, m)?)?;

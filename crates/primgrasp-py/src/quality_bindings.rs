@@ -6,7 +6,6 @@
 //! `quality_`-prefixed names; `python/primgrasp/quality.py` is the documented front.
 
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use primgrasp_core::nalgebra::{Point3, Vector3};
@@ -24,8 +23,9 @@ use primgrasp_core::quality::{
 /// (epsilon, weakest direction or None, separating direction or None, inner-polytope vertices).
 type EpsilonTuple = (f64, Option<Vec<f64>>, Option<Vec<f64>>, usize);
 
+/// Every error of the quality bindings: a `primgrasp.errors.QualityError` (a `ValueError`).
 fn value_error(msg: impl Into<String>) -> PyErr {
-    PyValueError::new_err(msg.into())
+    crate::QualityError::new_err(msg.into())
 }
 
 fn epsilon_tuple(r: &EpsilonResult) -> EpsilonTuple {

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import yaml
 
+from primgrasp.errors import SceneError
+
 __all__ = ["FOLDER_SUFFIXES", "SCENE_SUFFIXES", "InputError", "ObjectTask", "expand_inputs"]
 
 #: Mesh files a folder is searched for (recursively; any case).
@@ -24,7 +26,7 @@ FOLDER_SUFFIXES: tuple[str, ...] = (".obj", ".stl", ".ply", ".off", ".glb")
 SCENE_SUFFIXES: tuple[str, ...] = (".yaml", ".yml")
 
 
-class InputError(ValueError):
+class InputError(SceneError):
     """An input that names nothing: no such file or folder, or a glob matching nothing."""
 
 

@@ -31,6 +31,7 @@ import pyarrow.parquet as pq
 
 from primgrasp.batch.job import ObjectOutcome
 from primgrasp.batch.schema import DATASET_FORMAT_VERSION, OBJECT_SCHEMA
+from primgrasp.errors import ResultsError
 from primgrasp.results import write_json_atomic
 
 __all__ = ["DatasetError", "DatasetWriter", "committed_parts", "now"]
@@ -42,7 +43,7 @@ RESULTS = "results"
 _PART = re.compile(r"part-(\d{6,})\.parquet")
 
 
-class DatasetError(ValueError):
+class DatasetError(ResultsError):
     """A dataset folder that cannot be written or read; the message names it."""
 
 

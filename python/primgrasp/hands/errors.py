@@ -9,11 +9,9 @@ from __future__ import annotations
 
 from os import PathLike
 
+from primgrasp.errors import HandError
+
 __all__ = ["HandError", "hand_error"]
-
-
-class HandError(ValueError):
-    """A hand file, hand spec or grasp profile that cannot be used; the message is one line."""
 
 
 def hand_error(path: str | PathLike[str], where: str, what: str) -> HandError:

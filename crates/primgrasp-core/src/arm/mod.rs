@@ -47,6 +47,9 @@ use crate::math::{Pose, Vec3};
 pub use numeric::NumericIk;
 pub use puma560::{puma560, PumaGeometry};
 
+/// The names of the built-in arms (scene files' `arm.name`).
+pub const BUILTIN_ARMS: [&str; 1] = [puma560::NAME];
+
 /// Largest position error (m) and rotation error (rad) of an accepted IK solution.
 pub const IK_TOLERANCE: f64 = 1e-9;
 

@@ -91,6 +91,9 @@ use crate::hand::link::{ConvexPiece, Link};
 use crate::kinematics::{Dh, RevoluteJoint};
 use crate::math::{deg, mm, Pose, Pt3};
 
+/// The arm's name in scene files and results.
+pub const NAME: &str = "puma560";
+
 /// Distance from frame 6 to the Barrett palm frame along frame 6's z (m).
 pub const PUMA560_HAND_MOUNT: f64 = 0.17505;
 
@@ -128,7 +131,7 @@ pub fn puma560(base: Pose) -> SerialArm {
         .map(|&(d, a, alpha, lo, hi)| RevoluteJoint { dh: Dh { theta0: 0.0, d: mm(d), a: mm(a), alpha: deg(alpha) }, lower: deg(lo), upper: deg(hi) })
         .collect();
     SerialArm {
-        name: "puma560".to_owned(),
+        name: NAME.to_owned(),
         base,
         joints,
         tool: Pose::translation(0.0, 0.0, PUMA560_HAND_MOUNT),

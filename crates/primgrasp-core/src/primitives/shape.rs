@@ -48,6 +48,9 @@ pub struct Primitive {
 }
 
 impl PrimitiveShape {
+    /// Every type name [`PrimitiveShape::kind`] gives, in the order of the scene files' docs.
+    pub const KINDS: [&'static str; 4] = ["box", "sphere", "cylinder", "cone"];
+
     /// The type name used in files: `box`, `sphere`, `cylinder`, `cone`.
     pub fn kind(&self) -> &'static str {
         match self {
