@@ -45,7 +45,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from primgrasp import quality
+from primgrasp import _core, quality
 from primgrasp.errors import QualityError
 from primgrasp.excerpt import excerpt
 
@@ -152,7 +152,7 @@ def object_max_radius(mesh: trimesh.Trimesh, center: ArrayLike) -> float:
     """The largest distance (m) from ``center`` (3,) to a vertex of ``mesh``: the torque scale
     of the wrench space (paper section 5.1)."""
     c = np.asarray(center, dtype=np.float64).reshape(3)
-    return float(np.linalg.norm(np.asarray(mesh.vertices) - c, axis=1).max())
+    return _core.object_max_radius(np.ascontiguousarray(mesh.vertices, dtype=np.float64), list(c))
 
 
 def _hull_equations(w: np.ndarray) -> tuple[np.ndarray, int, bool]:

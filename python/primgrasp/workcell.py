@@ -10,7 +10,6 @@ whose top face is at ``height``. The only built-in arm is the Puma 560 (docs/pum
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -19,12 +18,14 @@ import numpy as np
 import trimesh
 
 from primgrasp.excerpt import excerpt
+from primgrasp.poses import pose_matrix
+from primgrasp.typed import BUILTIN_ARMS
 from primgrasp.winding import winding_numbers
 
 if TYPE_CHECKING:
     from primgrasp.scene import _Reader
 
-ARMS: tuple[str, ...] = ("puma560",)
+ARMS: tuple[str, ...] = BUILTIN_ARMS
 IDENTITY: tuple[tuple[float, ...], tuple[float, ...]] = ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0))
 
 
@@ -56,7 +57,7 @@ class Obstacle:
 class Arm:
     """A robot arm carrying the hand: its model name and the world pose of its base frame."""
 
-    name: str = "puma560"
+    name: str = BUILTIN_ARMS[0]
     position: tuple[float, ...] = (0.0, 0.0, 0.0)
     wxyz: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0)
 
@@ -130,12 +131,6 @@ def _shape_mesh(
     ), kind
 
 
-def _matrix(position: Sequence[float], wxyz: Sequence[float]) -> np.ndarray:
-    t = trimesh.transformations.quaternion_matrix(wxyz)
-    t[:3, 3] = position
-    return t
-
-
 def warn_overlaps(
     source: str, mesh: trimesh.Trimesh, cell: Workcell, samples: int = 200, touch: float = 1e-5
 ) -> None:
@@ -157,11 +152,11 @@ def warn_overlaps(
         local = trimesh.transform_points(world_pts, np.linalg.inv(to_world))
         return int((winding_numbers(body, local) > 0.5).sum())
 
-    to_world = _matrix(cell.object_position, cell.object_wxyz)
+    to_world = pose_matrix(cell.object_position, cell.object_wxyz)
     obj_world = trimesh.transform_points(np.asarray(mesh.vertices), to_world)
     for i, ob in enumerate(cell.obstacles):
         where = "table" if ob.kind == "table" else f"obstacles[{i}] ({ob.name})"
-        ob_to_world = _matrix(ob.position, ob.wxyz)
+        ob_to_world = pose_matrix(ob.position, ob.wxyz)
         ob_world = trimesh.transform_points(np.asarray(ob.mesh.vertices), ob_to_world)
         lo = np.maximum(obj_world.min(0), ob_world.min(0))
         hi = np.minimum(obj_world.max(0), ob_world.max(0))
@@ -215,7 +210,7 @@ def parse_workcell(r: _Reader, top: dict[str, Any], obj: dict[str, Any], base: P
     if top.get("arm") is not None:
         a = r.mapping(top["arm"], "arm")
         r.unknown_keys(a, ("name", "base"), "arm")
-        name = a.get("name", "puma560")
+        name = a.get("name", BUILTIN_ARMS[0])
         if name not in ARMS:
             raise r.fail("arm.name", f"expected one of {', '.join(ARMS)}, got {excerpt(name)}")
         apos, aq = r.pose(a.get("base"), "arm.base")

@@ -36,6 +36,11 @@ import numpy as np
 import trimesh
 from numpy.typing import ArrayLike
 
+from primgrasp import _core
+from primgrasp.poses import quat_to_matrix as quat_matrix
+from primgrasp.poses import transform
+from primgrasp.typed import BUILTIN_ARMS
+
 if TYPE_CHECKING:
     from primgrasp.results import CandidateResult, Grasp, PlanResult
 
@@ -116,24 +121,6 @@ class Part:
     opacity: float = 1.0
 
 
-def quat_matrix(wxyz: ArrayLike) -> np.ndarray:
-    """The rotation matrix (3, 3) of a quaternion (w, x, y, z) (normalised first)."""
-    w, x, y, z = np.asarray(wxyz, dtype=np.float64) / np.linalg.norm(wxyz)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
-def transform(vertices: ArrayLike, position: ArrayLike, wxyz: ArrayLike) -> np.ndarray:
-    """Vertices (n, 3) of a frame placed at ``position`` (3,) m with rotation ``wxyz``."""
-    v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
-    return v @ quat_matrix(wxyz).T + np.asarray(position, dtype=np.float64).reshape(3)
-
-
 def _resolve_mesh(spec: str, scale: float, base_dir: Path | None) -> trimesh.Trimesh:
     from primgrasp.examples import example_object
     from primgrasp.scene import load_mesh
@@ -170,9 +157,10 @@ def object_mesh(result: PlanResult, results_path: str | Path | None = None) -> t
 
 
 def object_radius(mesh: trimesh.Trimesh, center: ArrayLike) -> float:
-    """Largest distance (m) from ``center`` (3,) to a mesh vertex: the scene's length scale."""
+    """Largest distance (m) from ``center`` (3,) to a mesh vertex: the scene's length scale
+    (the core's torque scale, ``GraspObject::max_radius``)."""
     c = np.asarray(center, dtype=np.float64).reshape(3)
-    return float(np.linalg.norm(np.asarray(mesh.vertices) - c, axis=1).max())
+    return _core.object_max_radius(np.ascontiguousarray(mesh.vertices, dtype=np.float64), list(c))
 
 
 def object_color(result: PlanResult) -> RGB:
@@ -672,7 +660,7 @@ def arm_links(
 
     bp, bq = _pose(arm.get("base"))
     try:
-        links = _core.arm_links(str(arm.get("name", "puma560")), list(bp), list(bq), list(q))
+        links = _core.arm_links(str(arm.get("name", BUILTIN_ARMS[0])), list(bp), list(bq), list(q))
     except Exception as ex:  # an arm this version does not know
         warnings.warn(f"scene.workcell.arm: not drawn: {ex}", stacklevel=2)
         return []
