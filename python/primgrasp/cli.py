@@ -27,6 +27,7 @@ from primgrasp.cli_batch import _OptionalRay
 from primgrasp.cli_batch import batch as batch_command
 from primgrasp.cli_batch import dataset as dataset_command
 from primgrasp.cli_hand import hand as hand_command
+from primgrasp.cli_options import ResultsFile, out_option
 from primgrasp.cli_primitives import primitives as primitives_command
 from primgrasp.cli_view import gws, report, view, view_plan_result
 from primgrasp.examples import EXAMPLES
@@ -192,7 +193,7 @@ def plan(
     quality: Annotated[
         str, typer.Option(help=f"Quality measure: {', '.join(MEASURES)}.")
     ] = "epsilon_l1",
-    out: Annotated[Path | None, typer.Option(help="Write the results JSON here.")] = None,
+    out: Annotated[Path | None, out_option("Write the results JSON here.")] = None,
     top: Annotated[int, typer.Option(help="How many grasps to list.")] = 5,
     quiet: Annotated[bool, typer.Option(help="No progress bar.")] = False,
     view_after: Annotated[
@@ -328,7 +329,7 @@ def candidates(
 
 @app.command()
 def show(
-    results_file: Annotated[Path, typer.Argument(help="Results JSON file.")],
+    results_file: ResultsFile,
     top: Annotated[int, typer.Option(help="How many grasps to list.")] = 5,
 ) -> None:
     """Print the summary and best grasps of a results file."""

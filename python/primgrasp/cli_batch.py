@@ -25,6 +25,8 @@ from rich.markup import escape
 from rich.table import Table
 from typer.core import TyperCommand
 
+from primgrasp.cli_options import out_option
+
 console = Console()
 err = Console(stderr=True)
 
@@ -60,9 +62,7 @@ def batch(
             show_default=False,
         ),
     ],
-    out: Annotated[
-        Path, typer.Option("-o", "--out", help="The dataset folder.", show_default=False)
-    ],
+    out: Annotated[Path, out_option("The dataset folder.", show_default=False)],
     hand: Annotated[str, typer.Option(help="A built-in hand or a URDF/MJCF file.")] = "barrett_bh8",
     hand_profile: Annotated[
         Path | None, typer.Option(help="Grasp profile YAML for a --hand file.", show_default=False)

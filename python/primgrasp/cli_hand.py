@@ -31,6 +31,8 @@ from rich.markup import escape
 from rich.table import Table
 from rich.text import Text
 
+from primgrasp.cli_options import out_option
+
 err = Console(stderr=True)
 
 #: Size (width, height) in pixels of a preshape picture.
@@ -211,7 +213,7 @@ def hand(
     ] = None,
     out: Annotated[
         Path | None,
-        typer.Option("-o", "--out", help="Write a PNG of the hand at each preshape here."),
+        out_option("Write a PNG of the hand at each preshape here."),
     ] = None,
 ) -> None:
     """Show a hand as primgrasp sees it: links, joints, DOFs, preshapes and grasp profile."""

@@ -20,6 +20,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from primgrasp.cli_options import out_option
 from primgrasp.fitting import BACKENDS, FittedModel, fit_primitives
 from primgrasp.scene import SceneError, load_mesh
 
@@ -86,7 +87,7 @@ def primitives(
         str, typer.Option(help="Material written into the --out scene file.")
     ] = "plastic",
     out: Annotated[
-        Path | None, typer.Option(help="Write a whole scene file (mesh, material, primitives).")
+        Path | None, out_option("Write a whole scene file (mesh, material, primitives).")
     ] = None,
 ) -> None:
     """Fit shape primitives (box, cylinder, cone, sphere) to a mesh; print or save them."""

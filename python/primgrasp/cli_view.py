@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.console import Console
 
+from primgrasp.cli_options import ResultsFile, out_option
 from primgrasp.excerpt import excerpt
 
 if TYPE_CHECKING:
@@ -93,7 +94,7 @@ def view_plan_result(
 
 
 def view(
-    results_file: Annotated[Path, typer.Argument(help="Results JSON file.")],
+    results_file: ResultsFile,
     port: Annotated[int, typer.Option(help="TCP port (0: any free port).")] = 8080,
     host: Annotated[
         str, typer.Option(help="Interface to listen on (0.0.0.0: every interface).")
@@ -108,8 +109,8 @@ def view(
 
 
 def report(
-    results_file: Annotated[Path, typer.Argument(help="Results JSON file.")],
-    out_dir: Annotated[Path, typer.Option("-o", "--out", help="Report folder.")] = Path("report"),
+    results_file: ResultsFile,
+    out_dir: Annotated[Path, out_option("Report folder.")] = Path("report"),
     top: Annotated[int, typer.Option(help="How many best grasps get an image.")] = 5,
 ) -> None:
     """Write a self-contained report: HTML page (opens offline), grasp images, plots."""
@@ -130,7 +131,7 @@ def report(
 
 
 def gws(
-    results_file: Annotated[Path, typer.Argument(help="Results JSON file.")],
+    results_file: ResultsFile,
     rank: Annotated[int, typer.Option(help="Grasp rank, 1 = best.")] = 1,
     axes: Annotated[
         list[str] | None,
@@ -143,7 +144,7 @@ def gws(
         list[str] | None,
         typer.Option(help="Value of a held coordinate, e.g. tz=0.05 (default 0)."),
     ] = None,
-    out: Annotated[Path, typer.Option("-o", "--out", help="PNG file to write.")] = Path("gws.png"),
+    out: Annotated[Path, out_option("PNG file to write.")] = Path("gws.png"),
 ) -> None:
     """Grasp wrench space slices of one grasp as a PNG, with epsilon and the weakest wrench."""
     from primgrasp import gws as g
