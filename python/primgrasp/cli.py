@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import warnings
 from pathlib import Path
-from typing import Annotated, TextIO
+from typing import Annotated, Any, TextIO
 
 import typer
 from rich import box
@@ -23,7 +23,7 @@ from rich.table import Table
 
 from primgrasp.api import generate_candidates
 from primgrasp.api import plan as run_plan
-from primgrasp.cli_batch import _OptionalRay
+from primgrasp.cli_batch import OptionalRayCommand
 from primgrasp.cli_batch import batch as batch_command
 from primgrasp.cli_batch import dataset as dataset_command
 from primgrasp.cli_hand import hand as hand_command
@@ -32,13 +32,29 @@ from primgrasp.cli_primitives import primitives as primitives_command
 from primgrasp.cli_view import gws, report, view, view_plan_result
 from primgrasp.examples import EXAMPLES
 from primgrasp.excerpt import excerpt
+from primgrasp.extras import MissingExtraError
 from primgrasp.hands import BUILTIN_HANDS, Hand, HandError, load_hand
 from primgrasp.quality import MEASURES
 from primgrasp.results import PlanResult, ResultsError
 from primgrasp.scene import CONVENTIONS, Scene, SceneError, example_scene, load_scene
 from primgrasp.typed import DEFAULT_MAX_CANDIDATES, DENSITIES
 
-app = typer.Typer(
+
+class _App(typer.Typer):
+    """The CLI, with a missing optional dependency said in one line (the pip command), not as
+    a traceback."""
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Any:
+        try:
+            return super().__call__(*args, **kwargs)
+        except MissingExtraError as e:
+            Console(stderr=True).print(
+                f"[bold red]error:[/] {escape(str(e))}", highlight=False, soft_wrap=True
+            )
+            raise SystemExit(2) from None
+
+
+app = _App(
     add_completion=False,
     no_args_is_help=True,
     help="Grasp planning with shape primitives (Miller et al., ICRA 2003) for any robot hand.",
@@ -351,7 +367,7 @@ app.command()(report)
 app.command()(gws)
 app.command(name="primitives")(primitives_command)
 app.command(name="hand")(hand_command)
-app.command(name="batch", cls=_OptionalRay)(batch_command)
+app.command(name="batch", cls=OptionalRayCommand)(batch_command)
 app.command(name="dataset")(dataset_command)
 
 

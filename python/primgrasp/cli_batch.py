@@ -38,7 +38,7 @@ def _fail(msg: str) -> typer.Exit:
     return typer.Exit(code=2)
 
 
-class _OptionalRay(TyperCommand):
+class OptionalRayCommand(TyperCommand):
     """``--ray`` with an optional value: a bare ``--ray`` (before another option, an input or
     the end) means a local instance."""
 

@@ -14,12 +14,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import pyarrow as pa
-import pyarrow.compute as pc
-import pyarrow.parquet as pq
-
 from primgrasp.batch.schema import GRASP_SCHEMA, OBJECT_SCHEMA
 from primgrasp.batch.writer import GRASPS, MANIFEST, OBJECTS, DatasetError, committed_parts
+from primgrasp.extras import require
+
+pa = require("pyarrow", "primgrasp.batch and dataset")
+pc = require("pyarrow.compute", "primgrasp.batch and dataset")
+pq = require("pyarrow.parquet", "primgrasp.batch and dataset")
 
 __all__ = ["Dataset", "load", "read_manifest", "summary"]
 

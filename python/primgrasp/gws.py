@@ -48,6 +48,7 @@ from numpy.typing import ArrayLike
 from primgrasp import _core, quality
 from primgrasp.errors import QualityError
 from primgrasp.excerpt import excerpt
+from primgrasp.extras import require
 
 if TYPE_CHECKING:
     import trimesh
@@ -437,6 +438,7 @@ def slice_figure(
     """A matplotlib figure with one 3D panel per slice: the slice polytope (translucent), the
     origin (black), the weakest wrench projected on the panel's axes (red arrow from the
     origin), and epsilon. Uses no pyplot state (safe off the main thread)."""
+    require("matplotlib", "the wrench-space plot")
     from matplotlib.figure import Figure
     from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 

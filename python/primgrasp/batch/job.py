@@ -20,13 +20,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import pyarrow as pa
-
 from primgrasp.batch.inputs import ObjectTask
 from primgrasp.batch.schema import GRASP_SCHEMA, OBJECT_SCHEMA, OUTCOME_COLUMNS
 from primgrasp.batch.settings import BatchSettings
 from primgrasp.batch.validation import validate_result, validation_columns
+from primgrasp.extras import require
 from primgrasp.typed import OUTCOMES
+
+pa = require("pyarrow", "primgrasp.batch and dataset")
 
 __all__ = ["ObjectOutcome", "plan_object"]
 
@@ -145,7 +146,7 @@ def grasp_table(
     return pa.Table.from_pydict(cols, schema=GRASP_SCHEMA)
 
 
-def _base_row(task: ObjectTask, settings: BatchSettings, key: str) -> dict[str, Any]:
+def base_row(task: ObjectTask, settings: BatchSettings, key: str) -> dict[str, Any]:
     row: dict[str, Any] = {f.name: None for f in OBJECT_SCHEMA}
     row.update(
         object_id=task.object_id,
@@ -168,7 +169,7 @@ def plan_object(task: ObjectTask, settings: BatchSettings, key: str) -> ObjectOu
     """Plan one object (see the module's doc); never raises."""
     t0 = time.perf_counter()
     deadline = _Deadline(t0, settings.timeout)
-    row = _base_row(task, settings, key)
+    row = base_row(task, settings, key)
     stage = "load"
     grasps = GRASP_SCHEMA.empty_table()
     results_json = None

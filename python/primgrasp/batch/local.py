@@ -35,10 +35,10 @@ def failed_outcome(
     task: ObjectTask, settings: BatchSettings, key: str, error: str
 ) -> ObjectOutcome:
     """The outcome of an object whose worker never returned."""
-    from primgrasp.batch.job import _base_row
+    from primgrasp.batch.job import base_row
     from primgrasp.batch.schema import GRASP_SCHEMA
 
-    row = _base_row(task, settings, key)
+    row = base_row(task, settings, key)
     row.update(error=error, hand=settings.hand, worker=None)
     return ObjectOutcome(task, row, GRASP_SCHEMA.empty_table())
 

@@ -8,9 +8,10 @@ run; every other column is the same for the same inputs and settings, whatever t
 
 from __future__ import annotations
 
-import pyarrow as pa
-
+from primgrasp.extras import require
 from primgrasp.typed import OUTCOMES
+
+pa = require("pyarrow", "primgrasp.batch and dataset")
 
 __all__ = [
     "DATASET_FORMAT_VERSION",

@@ -26,13 +26,14 @@ import re
 from pathlib import Path
 from typing import Any
 
-import pyarrow as pa
-import pyarrow.parquet as pq
-
 from primgrasp.batch.job import ObjectOutcome
 from primgrasp.batch.schema import DATASET_FORMAT_VERSION, OBJECT_SCHEMA
 from primgrasp.errors import ResultsError
+from primgrasp.extras import require
 from primgrasp.results import write_json_atomic
+
+pa = require("pyarrow", "primgrasp.batch and dataset")
+pq = require("pyarrow.parquet", "primgrasp.batch and dataset")
 
 __all__ = ["DatasetError", "DatasetWriter", "committed_parts", "now"]
 

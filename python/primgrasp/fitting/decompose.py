@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
+from primgrasp.extras import require
+
 __all__ = ["BACKENDS", "decompose"]
 
 #: Decomposition backends: ``coacd`` (the dependency) and ``vhacd`` (optional, vhacdx).
@@ -19,7 +21,7 @@ Part = tuple[np.ndarray, np.ndarray]
 
 
 def _coacd(mesh: trimesh.Trimesh, seed: int, threshold: float) -> list[Part]:
-    import coacd
+    coacd = require("coacd", "fitting primitives to a mesh")
 
     coacd.set_log_level("error")
     parts = coacd.run_coacd(

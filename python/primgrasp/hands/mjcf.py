@@ -52,6 +52,7 @@ from typing import Any
 import numpy as np
 import trimesh
 
+from primgrasp.extras import require
 from primgrasp.hands.errors import hand_error
 from primgrasp.hands.spec import (
     box_piece,
@@ -92,7 +93,7 @@ def _motion(kind: str, axis: np.ndarray, q: float) -> np.ndarray:
 
 
 def _compile(path: Path, shown: str) -> Any:
-    import mujoco
+    mujoco = require("mujoco", "an MJCF hand")
 
     if not path.is_file():
         raise hand_error(shown, "", "MJCF file not found")
@@ -103,7 +104,7 @@ def _compile(path: Path, shown: str) -> Any:
 
 
 def _names(model: Any, obj: Any, count: int, stem: str) -> list[str]:
-    import mujoco
+    mujoco = require("mujoco", "an MJCF hand")
 
     return [mujoco.mj_id2name(model, obj, i) or f"{stem}{i}" for i in range(count)]
 
@@ -125,7 +126,7 @@ def load_mjcf(path: str | PathLike[str]) -> dict[str, Any]:
         message), tendons, free/ball joints, several root bodies, joints on the root, unlimited
         slides, nonlinear or unsupported equalities, plane/hfield/sdf geoms.
     """
-    import mujoco
+    mujoco = require("mujoco", "an MJCF hand")
 
     shown = str(path)
     file = Path(path).expanduser().resolve()
@@ -235,7 +236,7 @@ def _joint(
     coupling: dict[int, tuple[int | None, float, float]],
     shown: str,
 ) -> dict[str, Any]:
-    import mujoco
+    mujoco = require("mujoco", "an MJCF hand")
 
     name = names[j]
     kind = "revolute" if int(m.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_HINGE) else "prismatic"
@@ -272,7 +273,7 @@ def _equalities(
     m: Any, shown: str, jnames: list[str]
 ) -> dict[int, tuple[int | None, float, float]]:
     """Joint id -> (DOF joint id or None for a constant, scale, offset) from joint equalities."""
-    import mujoco
+    mujoco = require("mujoco", "an MJCF hand")
 
     eqnames = _names(m, mujoco.mjtObj.mjOBJ_EQUALITY, m.neq, "equality")
     direct: dict[int, tuple[int | None, float, float]] = {}
@@ -318,7 +319,7 @@ def _equalities(
 def _geoms(
     m: Any, b: int, shift: np.ndarray, body: str, shown: str
 ) -> tuple[list[dict], list[dict]]:
-    import mujoco
+    mujoco = require("mujoco", "an MJCF hand")
 
     gt = mujoco.mjtGeom
     gnames = _names(m, mujoco.mjtObj.mjOBJ_GEOM, m.ngeom, "geom")

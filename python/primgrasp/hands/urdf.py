@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 import trimesh
 
+from primgrasp.extras import require
 from primgrasp.hands.errors import HandError, hand_error
 from primgrasp.hands.spec import (
     box_piece,
@@ -52,7 +53,7 @@ _SPEC_TYPE = {
 
 
 def _parse(path: Path, shown: str) -> Any:
-    import yourdfpy
+    yourdfpy = require("yourdfpy", "a URDF hand")
 
     if not path.is_file():
         raise hand_error(shown, "", "URDF file not found")
@@ -66,7 +67,7 @@ def _parse(path: Path, shown: str) -> Any:
 
 
 def _mesh_file(filename: str, urdf_dir: Path) -> Path:
-    import yourdfpy
+    yourdfpy = require("yourdfpy", "a URDF hand")
 
     return Path(yourdfpy.filename_handler_magic(filename, dir=str(urdf_dir)))
 

@@ -12,6 +12,7 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import ArrayLike
 
+from primgrasp.extras import require
 from primgrasp.report import raster
 from primgrasp.results import PlanResult
 from primgrasp.typed import OUTCOMES
@@ -101,6 +102,7 @@ def _png(fig: object) -> bytes:
 
 def outcomes_plot(result: PlanResult) -> bytes:
     """PNG (:data:`PLOT_SIZE`) bar chart of the candidates per outcome."""
+    require("matplotlib", "the report's plots")
     from matplotlib.figure import Figure
 
     counts = dict(result.summary.outcomes)
@@ -122,6 +124,7 @@ def quality_plot(result: PlanResult, top: int = 5) -> bytes:
     """PNG (:data:`PLOT_SIZE`) of the quality (by the plan's measure) of every force-closure
     grasp by rank,
     coloured by preshape, the ``top`` best outlined."""
+    require("matplotlib", "the report's plots")
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 

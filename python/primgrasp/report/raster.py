@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from primgrasp.extras import require
 from primgrasp.viewer.model import Part
 
 _CHUNK = 3_000_000  # candidate pixels processed at once (bounds memory to ~200 MB)
@@ -254,6 +255,7 @@ def png_bytes(image: np.ndarray) -> bytes:
     """Encode an RGB image (h, w, 3) uint8 as PNG (Pillow, which matplotlib depends on)."""
     import io
 
+    require("PIL", "the report's images")
     from PIL import Image
 
     buf = io.BytesIO()

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 import trimesh
 
+from primgrasp.extras import require
 from primgrasp.results import PlanResult
 from primgrasp.typed import OUTCOMES
 from primgrasp.viewer import model
@@ -70,7 +71,7 @@ class GraspViewer:
         wrench_space: bool = True,
         verbose: bool = False,
     ) -> None:
-        import viser
+        viser = require("viser", "the viewer")
 
         self.result = result
         self.scene = model.scene_model(result, results_path, mesh)
