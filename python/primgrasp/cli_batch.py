@@ -25,6 +25,8 @@ from rich.markup import escape
 from rich.table import Table
 from typer.core import TyperCommand
 
+from primgrasp.cli_options import out_option
+
 console = Console()
 err = Console(stderr=True)
 
@@ -36,7 +38,7 @@ def _fail(msg: str) -> typer.Exit:
     return typer.Exit(code=2)
 
 
-class _OptionalRay(TyperCommand):
+class OptionalRayCommand(TyperCommand):
     """``--ray`` with an optional value: a bare ``--ray`` (before another option, an input or
     the end) means a local instance."""
 
@@ -60,9 +62,7 @@ def batch(
             show_default=False,
         ),
     ],
-    out: Annotated[
-        Path, typer.Option("-o", "--out", help="The dataset folder.", show_default=False)
-    ],
+    out: Annotated[Path, out_option("The dataset folder.", show_default=False)],
     hand: Annotated[str, typer.Option(help="A built-in hand or a URDF/MJCF file.")] = "barrett_bh8",
     hand_profile: Annotated[
         Path | None, typer.Option(help="Grasp profile YAML for a --hand file.", show_default=False)

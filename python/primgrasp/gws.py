@@ -45,8 +45,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from primgrasp import quality
+from primgrasp import _core, quality
+from primgrasp.errors import QualityError
 from primgrasp.excerpt import excerpt
+from primgrasp.extras import require
 
 if TYPE_CHECKING:
     import trimesh
@@ -71,8 +73,9 @@ _AXIS_LABELS = {
 _TOL = 1e-9
 
 
-class WrenchSpaceError(ValueError):
-    """An axis choice or wrench set that a slice cannot be computed for."""
+class WrenchSpaceError(QualityError):
+    """An axis choice or wrench set that a slice cannot be computed for (a
+    :class:`~primgrasp.errors.QualityError`)."""
 
 
 @dataclass(frozen=True)
@@ -150,7 +153,7 @@ def object_max_radius(mesh: trimesh.Trimesh, center: ArrayLike) -> float:
     """The largest distance (m) from ``center`` (3,) to a vertex of ``mesh``: the torque scale
     of the wrench space (paper section 5.1)."""
     c = np.asarray(center, dtype=np.float64).reshape(3)
-    return float(np.linalg.norm(np.asarray(mesh.vertices) - c, axis=1).max())
+    return _core.object_max_radius(np.ascontiguousarray(mesh.vertices, dtype=np.float64), list(c))
 
 
 def _hull_equations(w: np.ndarray) -> tuple[np.ndarray, int, bool]:
@@ -435,6 +438,7 @@ def slice_figure(
     """A matplotlib figure with one 3D panel per slice: the slice polytope (translucent), the
     origin (black), the weakest wrench projected on the panel's axes (red arrow from the
     origin), and epsilon. Uses no pyplot state (safe off the main thread)."""
+    require("matplotlib", "the wrench-space plot")
     from matplotlib.figure import Figure
     from mpl_toolkits.mplot3d.art3d import Line3DCollection, Poly3DCollection
 
