@@ -7,7 +7,8 @@ the rest sits behind extras, named in ``pyproject.toml``:
 - ``report``: matplotlib and pillow (``primgrasp report``, ``gws``, ``hand -o``);
 - ``fitting``: coacd (primitives fitted to a mesh: ``primgrasp primitives``, a mesh given to
   ``plan``);
-- ``hands``: mujoco and yourdfpy (URDF and MJCF hands);
+- ``hands``: mujoco and yourdfpy (URDF and MJCF hands; MuJoCo also runs ``validate``, whose
+  object pieces come from ``fitting``);
 - ``batch``: pyarrow (``primgrasp batch`` and ``dataset``, ``primgrasp.batch``);
 - ``all``: every one of them.
 

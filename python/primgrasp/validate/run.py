@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from primgrasp.extras import require
 from primgrasp.results import Grasp, PlanResult
 from primgrasp.validate.protocol import Protocol, protocol_named
 from primgrasp.validate.setup import Setup, setup_for
@@ -57,7 +58,7 @@ def validate_grasps(
     progress: ProgressCallback | None = None,
 ) -> list[Verdict]:
     """The verdict of each of ``grasps`` (in order) in ``setup``'s scene."""
-    import mujoco
+    mujoco = require("mujoco", "validation in MuJoCo")
 
     lock = threading.Lock()
     done = [0]
