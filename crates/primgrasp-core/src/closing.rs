@@ -97,6 +97,9 @@ pub struct ClosingModel {
     spheres: Vec<Vec<(Pt3, f64)>>,
     /// Per preshape (in [`Preshape::ALL`] order): the link pairs checked against each other.
     pairs: [Vec<(usize, usize)>; 4],
+    /// Per preshape: which of those pairs can never meet when closing from its open state
+    /// (their slabs, see [`slab_separated`]), a constant of the hand like the pairs.
+    separated: [Vec<bool>; 4],
 }
 
 impl ClosingModel {
@@ -122,7 +125,26 @@ impl ClosingModel {
             }
             out
         });
-        Self { ancestors, own_radius, spheres, pairs }
+        let mut cm = Self { ancestors, own_radius, spheres, pairs, separated: Default::default() };
+        cm.separated = Preshape::ALL.map(|p| match hand.preshapes[p.index()].as_ref() {
+            Some(state) => cm.separated_from(hand, world_gap, state, &cm.pairs[p.index()]),
+            None => Vec::new(),
+        });
+        cm
+    }
+
+    /// For each pair of `pairs`, whether it can never meet when closing from `state`.
+    fn separated_from(&self, hand: &HandModel, gap: f64, state: &HandState, pairs: &[(usize, usize)]) -> Vec<bool> {
+        let moving: Vec<bool> = hand.joints.iter().map(|j| j.moves() && j.dof.is_some_and(|d| hand.dofs[d].close_speed != 0.0)).collect();
+        let groups = form_groups(hand, self, &moving, Vec::new());
+        let poses = hand.link_poses_opt(state);
+        let mut group_of: Vec<Option<usize>> = vec![None; hand.links.len()];
+        for (gi, g) in groups.iter().enumerate() {
+            for &l in &g.links {
+                group_of[l] = Some(gi);
+            }
+        }
+        pairs.iter().map(|&(a, b)| slab_separated(hand, self, gap, &groups, &group_of, a, b, &poses)).collect()
     }
 
     /// The link pairs checked against each other when closing from `preshape`'s open state.
@@ -292,27 +314,32 @@ impl TrialContext<'_> {
         let mut stops = Vec::new();
         let mut moving: Vec<bool> = hand.joints.iter().map(|j| j.moves() && j.dof.is_some_and(|d| hand.dofs[d].close_speed != 0.0)).collect();
         let mut groups = form_groups(hand, cm, &moving, Vec::new());
-        let pairs = cm.pairs(hand.preshape_used(preshape).unwrap_or(preshape));
+        let used = hand.preshape_used(preshape).unwrap_or(preshape);
+        let pairs = cm.pairs(used);
         let mut self_touch: Vec<Option<usize>> = vec![None; hand.links.len()];
         let mut lower_bounds = vec![f64::NAN; pairs.len()];
         // Pairs that only turn about one axis direction with extents apart along it never meet;
-        // joints only stop while closing, so what holds at the start holds to the end.
-        let separated: Vec<bool> = {
-            let poses = hand.link_poses_opt(&st);
-            let mut group_of: Vec<Option<usize>> = vec![None; hand.links.len()];
-            for (gi, g) in groups.iter().enumerate() {
-                for &l in &g.links {
-                    group_of[l] = Some(gi);
-                }
-            }
-            pairs.iter().map(|&(a, b)| self.slab_separated(&groups, &group_of, a, b, &poses)).collect()
+        // joints only stop while closing, so what holds at the start holds to the end. From the
+        // preshape's own open state this is a constant of the hand.
+        let own;
+        let separated: &[bool] = if hand.preshapes[used.index()].as_ref().is_some_and(|open| open.q == state.q) {
+            &cm.separated[used.index()]
+        } else {
+            own = cm.separated_from(hand, s.gap, &st, pairs);
+            &own
         };
         let n_links = hand.links.len();
+        // Per round: each group's step and each moving link's motion (buffers kept across rounds).
+        let mut steps: Vec<Option<f64>> = Vec::new();
+        let mut motions: Vec<Option<LinkMotion>> = Vec::new();
+        let mut ms: Vec<(usize, LinkMotion)> = Vec::new();
         while !groups.is_empty() {
             let poses = hand.link_poses_opt(&st);
             let mut changed = false;
-            let mut steps: Vec<Option<f64>> = vec![None; groups.len()];
-            let mut motions: Vec<Option<LinkMotion>> = vec![None; n_links];
+            steps.clear();
+            steps.resize(groups.len(), None);
+            motions.clear();
+            motions.resize(n_links, None);
             let mut restored = false;
             for (gi, g) in groups.iter_mut().enumerate() {
                 if g.iterations >= s.max_close_iterations {
@@ -324,7 +351,7 @@ impl TrialContext<'_> {
                     continue;
                 }
                 g.iterations += 1;
-                let ms = self.link_motions(g, &poses, palm);
+                self.link_motions(g, &poses, palm, &mut ms);
                 // An accelerated step that overlapped a body is taken back and replaced by a
                 // safe one.
                 if g.undo.is_some() && ms.iter().any(|(_, m)| m.clearance.distance <= 0.0) {
@@ -333,7 +360,8 @@ impl TrialContext<'_> {
                         st.q[j] = back[k];
                     }
                     let poses0 = hand.link_poses_opt(&st);
-                    let ms0 = self.link_motions(g, &poses0, palm);
+                    let mut ms0 = Vec::new();
+                    self.link_motions(g, &poses0, palm, &mut ms0);
                     let safe = ms0.iter().map(|(_, m)| (m.clearance.distance - target) / m.bound).fold(f64::INFINITY, f64::min).max(0.0);
                     let lead_room = room(hand, g.joints[0], st.q[g.joints[0]], g.rates[0]);
                     steps[gi] = Some(safe.min(lead_room));
@@ -403,7 +431,7 @@ impl TrialContext<'_> {
                         }
                     }
                     steps[gi] = Some(ds);
-                    for (l, m) in ms {
+                    for &(l, m) in &ms {
                         motions[l] = Some(m);
                     }
                     continue;
@@ -437,14 +465,14 @@ impl TrialContext<'_> {
                 g.undo = (ds > safe).then(|| g.joints.iter().map(|&j| st.q[j]).collect());
                 let lead_room = room(hand, g.joints[0], st.q[g.joints[0]], g.rates[0]);
                 steps[gi] = Some(ds.min(lead_room));
-                for (l, m) in ms {
+                for &(l, m) in &ms {
                     motions[l] = Some(m);
                 }
             }
             self_touch.iter_mut().for_each(|t| *t = None);
             if steps.iter().any(Option::is_some) {
                 let poses = if restored { hand.link_poses_opt(&st) } else { poses };
-                self.limit_self_motion(&groups, &mut steps, &motions, &poses, &st, pairs, &separated, &mut lower_bounds, &mut self_touch);
+                self.limit_self_motion(&groups, &mut steps, &motions, &poses, &st, pairs, separated, &mut lower_bounds, &mut self_touch);
                 for (g, ds) in groups.iter().zip(&steps) {
                     let Some(ds) = *ds else { continue };
                     for (k, &j) in g.joints.iter().enumerate() {
@@ -476,12 +504,11 @@ impl TrialContext<'_> {
     }
 
     /// The clearance and motion bound of each link of group `g` at link poses `poses`.
-    fn link_motions(&self, g: &Group, poses: &[Option<Pose>], palm: &Pose) -> Vec<(usize, LinkMotion)> {
+    fn link_motions(&self, g: &Group, poses: &[Option<Pose>], palm: &Pose, out: &mut Vec<(usize, LinkMotion)>) {
         let hand = self.hand;
         let cm = &self.closing;
-        g.links
-            .iter()
-            .map(|&l| {
+        out.clear();
+        out.extend(g.links.iter().map(|&l| {
                 let pose_l = poses[l].unwrap_or_else(Pose::identity);
                 let mut bound = 0.0;
                 for (k, &j) in g.joints.iter().enumerate() {
@@ -513,8 +540,7 @@ impl TrialContext<'_> {
                 }
                 let clearance = self.world.clearance(&hand.links[l], &(palm * pose_l), self.settings.exact_clearance);
                 (l, LinkMotion { bound, clearance })
-            })
-            .collect()
+        }));
     }
 
     /// Check the round's steps of every pair of hand links (module docs, "the hand against
@@ -582,8 +608,8 @@ impl TrialContext<'_> {
                 iterations += 1;
                 t = if reach > 0.0 { (t + (d - target) / reach).min(1.0) } else { 1.0 };
                 let at = self.interpolated(groups, steps, st, t);
-                let p = hand.link_poses_opt(&at);
-                d = link_distance(hand, &cm.spheres, a, &pose(a, &p), b, &pose(b, &p));
+                let (pa, pb) = (hand.link_pose_opt(&at, a).unwrap_or_else(Pose::identity), hand.link_pose_opt(&at, b).unwrap_or_else(Pose::identity));
+                d = link_distance(hand, &cm.spheres, a, &pa, b, &pb);
                 met = d <= gap;
             }
             if !met {
@@ -649,41 +675,40 @@ impl TrialContext<'_> {
         }
         at
     }
+}
 
-    /// True when links `a` and `b` only turn about axes along one direction `u` while their
-    /// extents along `u` are more than the gap apart: they cannot meet.
-    fn slab_separated(&self, groups: &[Group], group_of: &[Option<usize>], a: usize, b: usize, poses: &[Option<Pose>]) -> bool {
-        let hand = self.hand;
-        let cm = &self.closing;
-        // The common axis direction of a link's moving joints (palm frame), if they have one.
-        let axis_of = |l: usize| -> Result<Option<Vec3>, ()> {
-            let Some(gi) = group_of[l] else { return Ok(None) };
-            let mut u: Option<Vec3> = None;
-            for &j in cm.ancestors[l].iter().filter(|j| groups[gi].joints.contains(j)) {
-                if hand.joints[j].is_prismatic() {
-                    return Err(());
-                }
-                let w = hand.joint_frame(j, poses).rotation * hand.joints[j].axis().unwrap_or_else(Vec3::z);
-                match u {
-                    None => u = Some(w),
-                    Some(v) if v.cross(&w).norm() < 1e-9 => {}
-                    Some(_) => return Err(()),
-                }
+/// True when links `a` and `b` only turn about axes along one direction `u` while their
+/// extents along `u` are more than the gap apart: they cannot meet.
+#[allow(clippy::too_many_arguments)]
+fn slab_separated(hand: &HandModel, cm: &ClosingModel, gap: f64, groups: &[Group], group_of: &[Option<usize>], a: usize, b: usize, poses: &[Option<Pose>]) -> bool {
+    // The common axis direction of a link's moving joints (palm frame), if they have one.
+    let axis_of = |l: usize| -> Result<Option<Vec3>, ()> {
+        let Some(gi) = group_of[l] else { return Ok(None) };
+        let mut u: Option<Vec3> = None;
+        for &j in cm.ancestors[l].iter().filter(|j| groups[gi].joints.contains(j)) {
+            if hand.joints[j].is_prismatic() {
+                return Err(());
             }
-            Ok(u)
-        };
-        let (Ok(ua), Ok(ub)) = (axis_of(a), axis_of(b)) else { return false };
-        let u = match (ua, ub) {
-            (Some(x), Some(y)) if x.cross(&y).norm() < 1e-9 => x,
-            (Some(x), None) | (None, Some(x)) => x,
-            _ => return false,
-        };
-        let extent = |l: usize| {
-            let p = poses[l].unwrap_or_else(Pose::identity);
-            hand.links[l].vertices().map(|v| u.dot(&(p * v).coords)).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)))
-        };
-        let (a0, a1) = extent(a);
-        let (b0, b1) = extent(b);
-        a0 - b1 > self.settings.gap || b0 - a1 > self.settings.gap
-    }
+            let w = hand.joint_frame(j, poses).rotation * hand.joints[j].axis().unwrap_or_else(Vec3::z);
+            match u {
+                None => u = Some(w),
+                Some(v) if v.cross(&w).norm() < 1e-9 => {}
+                Some(_) => return Err(()),
+            }
+        }
+        Ok(u)
+    };
+    let (Ok(ua), Ok(ub)) = (axis_of(a), axis_of(b)) else { return false };
+    let u = match (ua, ub) {
+        (Some(x), Some(y)) if x.cross(&y).norm() < 1e-9 => x,
+        (Some(x), None) | (None, Some(x)) => x,
+        _ => return false,
+    };
+    let extent = |l: usize| {
+        let p = poses[l].unwrap_or_else(Pose::identity);
+        hand.links[l].vertices().map(|v| u.dot(&(p * v).coords)).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| (lo.min(x), hi.max(x)))
+    };
+    let (a0, a1) = extent(a);
+    let (b0, b1) = extent(b);
+    a0 - b1 > gap || b0 - a1 > gap
 }

@@ -14,7 +14,7 @@ use parry3d_f64::query::{self, ClosestPoints, ShapeCastOptions};
 use parry3d_f64::shape::{SharedShape, TriMesh};
 
 use crate::hand::Link;
-use crate::mesh_proximity::{box_axes_lower_bound, certified_distance, distance_piece_mesh, triangles_near, PieceBox};
+use crate::mesh_proximity::{box_axes_lower_bound, certified_distance, distance_piece_mesh, triangles_near, PieceBox, TriangleNormals};
 use crate::math::{Pose, Pt3, Vec3};
 
 /// What a body is in the scene.
@@ -45,6 +45,19 @@ pub struct Body {
     /// (empty when there is none): a yet cheaper lower bound, used to skip pieces that cannot
     /// be the nearest.
     pub hull_planes: Vec<(Vec3, f64)>,
+    /// The unit normals of the mesh's triangles, when the body is a triangle mesh.
+    pub normals: Option<std::sync::Arc<TriangleNormals>>,
+}
+
+impl Body {
+    /// The unit normals of `mesh` (this body's mesh): the ones kept with the body, or computed
+    /// now for a body made without them.
+    fn triangle_normals(&self, mesh: &TriMesh) -> std::borrow::Cow<'_, TriangleNormals> {
+        match &self.normals {
+            Some(n) => std::borrow::Cow::Borrowed(n.as_ref()),
+            None => std::borrow::Cow::Owned(TriangleNormals::of(mesh)),
+        }
+    }
 }
 
 /// A contact between one piece of a link and a body, in the plan frame.
@@ -137,7 +150,7 @@ impl World {
                     // Closest points within the margin prune every BVH node farther than it.
                     d = match b.shape.as_trimesh() {
                         Some(mesh) => {
-                            let (cp, dist) = distance_piece_mesh(&pp, p.shape.as_ref(), &b.pose, mesh, exact_below);
+                            let (cp, dist) = distance_piece_mesh(&pp, p.shape.as_ref(), &b.pose, mesh, &b.triangle_normals(mesh), exact_below);
                             if let ClosestPoints::WithinMargin(a, c) = cp {
                                 witness = Some((a, c));
                             }
@@ -216,7 +229,7 @@ impl World {
         // Only triangles that the separating-axis bound does not put beyond the threshold: the
         // contact query would find no contact with the others.
         let mut near = Vec::new();
-        triangles_near(&PieceBox::new(shape, piece_in_body), mesh, threshold, &mut near);
+        triangles_near(&PieceBox::new(shape, piece_in_body), mesh, &body.triangle_normals(mesh), threshold, &mut near);
         for &(_, tri) in &near {
             let t = mesh.triangle(tri);
             // Closest points of the triangle (shape 1) and the piece (shape 2), in the body frame.
@@ -260,7 +273,8 @@ pub fn convex_distance(pa: &Pose, a: &dyn parry3d_f64::shape::Shape, pb: &Pose, 
 pub fn mesh_body(kind: BodyKind, mesh: std::sync::Arc<TriMesh>, solid: Option<std::sync::Arc<TriMesh>>, pose: Pose) -> Body {
     let hull = parry3d_f64::shape::ConvexPolyhedron::from_convex_hull(&dop26_vertices(mesh.vertices())).map(|h| SharedShape(std::sync::Arc::new(h)));
     let hull_planes = if hull.is_some() { dop26_planes(mesh.vertices()) } else { Vec::new() };
-    Body { kind, shape: SharedShape(mesh), pose, solid, hull, hull_planes }
+    let normals = Some(std::sync::Arc::new(TriangleNormals::of(&mesh)));
+    Body { kind, shape: SharedShape(mesh), pose, solid, hull, hull_planes, normals }
 }
 
 /// The 26 half-spaces `d . x <= max_p d . p` of the 26-DOP of `points`, for the unit

@@ -33,10 +33,11 @@ impl Dh {
     pub fn transform(&self, q: f64) -> Pose {
         let theta = q + self.theta0;
         let rz = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta);
-        let rx = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), self.alpha);
         // Tz(d) then Tx(a) in the rotated frame: translation rz * (a, 0, d).
         let t = rz * Vector3::new(self.a, 0.0, self.d);
-        Isometry3::from_parts(Translation3::from(t), rz * rx)
+        // Without a twist Rx is the identity (exactly: its quaternion is (1, 0, 0, 0)).
+        let r = if self.alpha == 0.0 { rz } else { rz * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), self.alpha) };
+        Isometry3::from_parts(Translation3::from(t), r)
     }
 }
 

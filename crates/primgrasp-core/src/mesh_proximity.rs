@@ -50,6 +50,31 @@ use parry3d_f64::shape::{Shape, TriMesh, Triangle};
 
 use crate::math::{Pose, Pt3, Vec3};
 
+/// The unit normal of every triangle of a mesh (its frame; `None` for a degenerate triangle),
+/// computed once per mesh: the separating-axis bound of step 2 and the parallel-face test of
+/// step 4 use them for every candidate triangle of every query.
+#[derive(Clone, Debug)]
+pub struct TriangleNormals(Vec<Option<Vec3>>);
+
+impl TriangleNormals {
+    /// The normals of `mesh`'s triangles, in triangle order.
+    pub fn of(mesh: &TriMesh) -> Self {
+        Self((0..mesh.num_triangles() as u32).map(|i| unit_normal(&mesh.triangle(i))).collect())
+    }
+
+    /// The unit normal of triangle `i`.
+    #[inline]
+    pub fn get(&self, i: u32) -> Option<Vec3> {
+        self.0[i as usize]
+    }
+}
+
+/// The unit normal of `t` (the right-handed one of its vertex order), `None` when degenerate.
+#[inline]
+fn unit_normal(t: &Triangle) -> Option<Vec3> {
+    (t.b - t.a).cross(&(t.c - t.a)).try_normalize(0.0)
+}
+
 /// A convex piece's bounding box in a mesh's frame, for culling the mesh's triangles: step 1
 /// and the bound of step 2 of the module documentation.
 #[derive(Clone, Copy, Debug)]
@@ -100,10 +125,10 @@ impl PieceBox {
         })
     }
 
-    /// The box axis the triangle's normal lies along (within 1e-9), if any: a face of the box
-    /// parallel to the triangle.
-    pub fn parallel_axis(&self, t: &Triangle) -> Option<usize> {
-        let n = (t.b - t.a).cross(&(t.c - t.a)).try_normalize(0.0)?;
+    /// The box axis a triangle's unit normal `n` lies along (within 1e-9), if any: a face of
+    /// the box parallel to the triangle.
+    pub fn parallel_axis(&self, n: Option<Vec3>) -> Option<usize> {
+        let n = n?;
         self.axes.iter().position(|a| n.dot(a).abs() > 1.0 - 1e-9)
     }
 
@@ -114,11 +139,12 @@ impl PieceBox {
     pub fn degenerate_with(&self, t: &Triangle) -> bool {
         const EPS: f64 = 1e-9;
         let edges = [t.b - t.a, t.c - t.b, t.a - t.c];
+        let lengths = edges.map(|e| e.norm());
         let n = edges[0].cross(&edges[1]);
         let nn = n.norm();
         self.axes.iter().any(|a| {
             let c = n.dot(a).abs();
-            c <= EPS * nn || c >= (1.0 - EPS) * nn || edges.iter().any(|e| e.dot(a).abs() <= EPS * e.norm())
+            c <= EPS * nn || c >= (1.0 - EPS) * nn || edges.iter().zip(&lengths).any(|(e, l)| e.dot(a).abs() <= EPS * l)
         })
     }
 
@@ -137,14 +163,14 @@ impl PieceBox {
     }
 
     /// The separating-axis lower bound `lb(T) >= 0` of the distance from the piece to the
-    /// triangle `t` (mesh frame).
-    pub fn lower_bound(&self, t: &Triangle) -> f64 {
+    /// triangle `t` (mesh frame) with unit normal `n` ([`TriangleNormals`]).
+    pub fn lower_bound(&self, t: &Triangle, n: Option<Vec3>) -> f64 {
         let v = [t.a - self.centre, t.b - self.centre, t.c - self.centre];
         let mut lb = 0.0_f64;
         for (k, a) in self.axes.iter().enumerate() {
             lb = lb.max(gap(a, &v, self.half[k]));
         }
-        if let Some(n) = (t.b - t.a).cross(&(t.c - t.a)).try_normalize(0.0) {
+        if let Some(n) = n {
             let r = (0..3).map(|k| self.half[k] * n.dot(&self.axes[k]).abs()).sum::<f64>();
             lb = lb.max(gap(&n, &v, r));
         }
@@ -156,14 +182,14 @@ impl PieceBox {
 /// the BVH's leaves under nodes that meet the grown box and are not separated from the piece's
 /// box by more than `margin` along its axes, whose separating-axis bound is at most `margin`,
 /// with that bound, in BVH order. Every triangle within `margin` of the piece is among them.
-pub fn triangles_near(bx: &PieceBox, mesh: &TriMesh, margin: f64, out: &mut Vec<(f64, u32)>) {
+pub fn triangles_near(bx: &PieceBox, mesh: &TriMesh, normals: &TriangleNormals, margin: f64, out: &mut Vec<(f64, u32)>) {
     let query = bx.query_aabb(margin);
     let keep = |node: &BvhNode| {
         let aabb = node.aabb();
         aabb.intersects(&query) && bx.aabb_gap(&aabb) <= margin
     };
     for i in mesh.bvh().leaves(keep) {
-        let lb = bx.lower_bound(&mesh.triangle(i));
+        let lb = bx.lower_bound(&mesh.triangle(i), normals.get(i));
         if lb <= margin {
             out.push((lb, i));
         }
@@ -179,6 +205,7 @@ pub fn closest_points_piece_mesh(
     piece: &dyn Shape,
     mesh_pose: &Pose,
     mesh: &TriMesh,
+    normals: &TriangleNormals,
     margin: f64,
 ) -> ClosestPoints {
     // The piece in the mesh frame (composed as parry's own piece-vs-mesh query does, so that
@@ -186,22 +213,22 @@ pub fn closest_points_piece_mesh(
     let rel = piece_pose.inv_mul(mesh_pose).inverse();
     let bx = PieceBox::new(piece, &rel);
     let mut candidates = Vec::new();
-    triangles_near(&bx, mesh, margin, &mut candidates);
+    triangles_near(&bx, mesh, normals, margin, &mut candidates);
     candidates.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
 
-    closest_points_certified(&rel, piece, &bx, mesh, margin, &candidates, piece_pose, mesh_pose).0
+    closest_points_certified(&rel, piece, &bx, mesh, normals, margin, &candidates, piece_pose, mesh_pose).0
 }
 
 /// [`closest_points_piece_mesh`] with a certified lower bound of the distance (module docs,
 /// step 4): `(closest points, distance)`, the distance `0` when intersecting and `margin` when
 /// disjoint.
-pub fn distance_piece_mesh(piece_pose: &Pose, piece: &dyn Shape, mesh_pose: &Pose, mesh: &TriMesh, margin: f64) -> (ClosestPoints, f64) {
+pub fn distance_piece_mesh(piece_pose: &Pose, piece: &dyn Shape, mesh_pose: &Pose, mesh: &TriMesh, normals: &TriangleNormals, margin: f64) -> (ClosestPoints, f64) {
     let rel = piece_pose.inv_mul(mesh_pose).inverse();
     let bx = PieceBox::new(piece, &rel);
     let mut candidates = Vec::new();
-    triangles_near(&bx, mesh, margin, &mut candidates);
+    triangles_near(&bx, mesh, normals, margin, &mut candidates);
     candidates.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-    closest_points_certified(&rel, piece, &bx, mesh, margin, &candidates, piece_pose, mesh_pose)
+    closest_points_certified(&rel, piece, &bx, mesh, normals, margin, &candidates, piece_pose, mesh_pose)
 }
 
 /// A lower bound of the distance between convex shapes `a` at `pa` and `b` at `pb` whose GJK
@@ -243,6 +270,7 @@ fn closest_points_certified(
     piece: &dyn Shape,
     bx: &PieceBox,
     mesh: &TriMesh,
+    normals: &TriangleNormals,
     margin: f64,
     candidates: &[(f64, u32)],
     piece_pose: &Pose,
@@ -268,7 +296,7 @@ fn closest_points_certified(
         // trusted. Every other pairing takes the guarded path.
         let cuboid = piece.as_cuboid().is_some();
         let guarded = !cuboid || bx.degenerate_with(&tri);
-        let exact = match (bx.parallel_axis(&tri), cuboid) {
+        let exact = match (bx.parallel_axis(normals.get(i)), cuboid) {
             (Some(k), true) => Some(bx.parallel_triangle_distance(k, &tri)),
             _ => None,
         };

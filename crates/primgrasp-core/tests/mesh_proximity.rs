@@ -7,7 +7,7 @@ mod common;
 use common::rng::Rng;
 use primgrasp_core::hand::ConvexPiece;
 use primgrasp_core::math::{Pose, Pt3, Vec3};
-use primgrasp_core::mesh_proximity::closest_points_piece_mesh;
+use primgrasp_core::mesh_proximity::{closest_points_piece_mesh, TriangleNormals};
 use primgrasp_core::nalgebra::{Translation3, UnitQuaternion};
 use primgrasp_core::parry::query::{self, ClosestPoints};
 use primgrasp_core::parry::shape::TriMesh;
@@ -43,7 +43,7 @@ fn same_verdict_and_distance_as_the_unculled_query() {
         let mesh_pose = random_pose(&mut rng, 0.01);
         let piece_pose = random_pose(&mut rng, 0.09) * piece.local;
         let margin = [0.003, 0.01, 0.03][case % 3];
-        let ours = closest_points_piece_mesh(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, margin);
+        let ours = closest_points_piece_mesh(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, &TriangleNormals::of(mesh), margin);
         let reference = query::closest_points(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, margin).unwrap();
         match (ours, reference) {
             (ClosestPoints::Intersecting, ClosestPoints::Intersecting) => counts[0] += 1,
@@ -90,7 +90,7 @@ fn certified_distances_of_parallel_faces_are_exact_lower_bounds() {
             continue;
         }
         let mesh = TriMesh::new(tri.to_vec(), vec![[0, 1, 2]]).unwrap();
-        let (_, certified) = primgrasp_core::mesh_proximity::distance_piece_mesh(&Pose::identity(), piece.shape.as_ref(), &Pose::identity(), &mesh, 0.1);
+        let (_, certified) = primgrasp_core::mesh_proximity::distance_piece_mesh(&Pose::identity(), piece.shape.as_ref(), &Pose::identity(), &mesh, &TriangleNormals::of(&mesh), 0.1);
         let n = 200;
         let mut sampled = f64::INFINITY;
         for i in 0..=n {

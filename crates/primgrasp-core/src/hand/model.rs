@@ -156,6 +156,42 @@ impl HandModel {
         poses
     }
 
+    /// The pose of one link in the palm frame at `state` (`None` for the identity), exactly as
+    /// [`Self::link_poses_opt`] gives it, computing only the joints of its chain.
+    pub fn link_pose_opt(&self, state: &HandState, link: usize) -> Option<Pose> {
+        let mut chain = [0usize; 32];
+        let (mut n, mut l) = (0, link);
+        while let Some(j) = self.parent_joint[l] {
+            if n == chain.len() {
+                return self.link_poses_opt(state)[link];
+            }
+            chain[n] = j;
+            n += 1;
+            l = self.joints[j].parent;
+        }
+        let mut pose = if l == 0 { self.root_in_palm } else { None };
+        for &j in chain[..n].iter().rev() {
+            let joint = &self.joints[j];
+            let frame = match (pose, joint.origin) {
+                (None, None) => None,
+                (Some(p), None) => Some(p),
+                (None, Some(o)) => Some(o),
+                (Some(p), Some(o)) => Some(p * o),
+            };
+            let m = match joint.motion {
+                crate::hand::joint::JointMotion::Fixed => None,
+                _ => Some(joint.motion_transform(state.q[j])),
+            };
+            pose = match (frame, m) {
+                (None, None) => None,
+                (Some(f), None) => Some(f),
+                (None, Some(m)) => Some(m),
+                (Some(f), Some(m)) => Some(f * m),
+            };
+        }
+        pose
+    }
+
     /// Every link with its pose in the palm frame at `state`, in link order.
     pub fn link_poses(&self, state: &HandState) -> Vec<(LinkId, Pose)> {
         self.link_poses_opt(state).into_iter().enumerate().map(|(i, p)| (LinkId(i), p.unwrap_or_else(Pose::identity))).collect()
@@ -218,5 +254,25 @@ impl HandModel {
             || self.parent_joint[hi].is_some_and(|j| self.joints[j].parent == lo)
             || self.parent_joint[lo].is_some_and(|j| self.joints[j].parent == hi)
             || self.exclude.binary_search(&(lo, hi)).is_ok()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::hand::{barrett_bh8, parallel_jaw, ParallelJawParams};
+
+    #[test]
+    fn one_links_pose_is_bit_identical_to_all_links_poses() {
+        for hand in [barrett_bh8(), parallel_jaw(&ParallelJawParams::default()).unwrap()] {
+            for k in 0..50 {
+                // Joint values spread over each joint's range.
+                let q = hand.joints.iter().enumerate().map(|(j, joint)| joint.lower + (joint.upper - joint.lower) * (((k * 7 + j * 3) % 11) as f64 / 10.0)).collect();
+                let state = super::HandState { q };
+                let all = hand.link_poses_opt(&state);
+                for (l, pose) in all.iter().enumerate() {
+                    assert_eq!(hand.link_pose_opt(&state, l), *pose, "{} link {l}", hand.name);
+                }
+            }
+        }
     }
 }
