@@ -138,6 +138,9 @@ def scene_summary(scene: Scene, hand: Hand | None = None) -> dict[str, Any]:
                     "position": list(scene.workcell.arm.position),
                     "wxyz": list(scene.workcell.arm.wxyz),
                 },
+                "home": None
+                if scene.workcell.arm.home is None
+                else list(scene.workcell.arm.home),
             },
         },
     }

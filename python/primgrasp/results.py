@@ -62,10 +62,17 @@ class Grasp:
     """The physics check's verdict (``primgrasp.validate``): ``held``, ``reason``, ``margin``,
     ``squeeze`` and each push's ``displacement`` (m) and ``rotation`` (rad); None when not
     validated."""
+    reach: dict[str, Any] | None = None
+    """The reach planner's record (``primgrasp.reach``): ``found``, ``verdict`` (``found`` or
+    ``no_path``), ``planner``, ``seed``, ``path`` (k, dof) rad, ``times`` (k,) s,
+    ``velocities`` (k, dof) rad/s, ``phases``, ``length`` rad, ``duration`` s and
+    ``planning_time`` s; None when not planned."""
 
     def to_dict(self) -> dict[str, Any]:
         """The schema form of this grasp."""
         extra = {} if self.validation is None else {"validation": self.validation}
+        if self.reach is not None:
+            extra["reach"] = self.reach
         return {
             "candidate": self.candidate,
             "quality": self.quality,
@@ -150,6 +157,10 @@ class PlanResult:
     validation: dict[str, Any] | None = None
     """The physics check of the grasps (``primgrasp.validate``): ``protocol`` (every
     parameter), ``validated``, ``held``, ``pass_rate``, ``seconds``; None when not validated."""
+    reach: dict[str, Any] | None = None
+    """The reach planner's summary (``primgrasp.reach``): ``settings``, ``tried``, ``found``,
+    ``no_path``, ``median_planning_time`` s, ``median_length`` rad, ``seconds``; None when not
+    planned."""
 
     def to_dict(self) -> dict[str, Any]:
         """The whole result in the versioned JSON schema."""
@@ -172,6 +183,7 @@ class PlanResult:
             },
             "scene": self.scene,
             **({} if v is None else {"validation": v}),
+            **({} if self.reach is None else {"reach": self.reach}),
             "grasps": [g.to_dict() for g in self.grasps],
             "candidates": [c.to_dict() for c in self.candidates],
         }
@@ -203,6 +215,7 @@ def _grasp_from(d: dict[str, Any], index: int, outcome: str, backoff: int) -> Gr
         },
         arm_joints=None if d.get("arm_joints") is None else _t(d["arm_joints"]),
         validation=d.get("validation"),
+        reach=d.get("reach"),
     )
 
 
@@ -340,6 +353,9 @@ class _Check:
         verdict = g.get("validation")
         if verdict is not None:
             verdict = self.verdict(verdict, f"{where}.validation")
+        reach = g.get("reach")
+        if reach is not None:
+            reach = self.reach(reach, f"{where}.reach")
         return Grasp(
             candidate=index,
             quality=quality,
@@ -357,7 +373,66 @@ class _Check:
                 for i, x in enumerate(self.seq(arm, f"{where}.arm_joints"))
             ),
             validation=verdict,
+            reach=reach,
         )
+
+    def reach(self, v: Any, where: str) -> dict[str, Any]:
+        """A grasp's ``reach``: ``found`` a bool matching ``verdict``; a found path has
+        waypoints of one length, as many times (non-decreasing from 0) and velocities, phases
+        within the path, and finite ``length``, ``duration`` and ``planning_time``."""
+        m = self.mapping(v, where)
+        found = self.field(m, "found", where)
+        if not isinstance(found, bool):
+            raise self.fail(f"{where}.found", f"expected true or false, got {excerpt(found)}")
+        verdict = self.text(self.field(m, "verdict", where), f"{where}.verdict")
+        want = "found" if found else "no_path"
+        if verdict != want:
+            raise self.fail(
+                f"{where}.verdict", f"expected {want} (found is {found}), got {excerpt(verdict)}"
+            )
+        self.text(self.field(m, "planner", where), f"{where}.planner")
+        self.count(self.field(m, "seed", where), f"{where}.seed")
+        self.number(self.field(m, "planning_time", where), f"{where}.planning_time", low=0.0)
+        if not found:
+            return m
+        path = self.seq(self.field(m, "path", where), f"{where}.path")
+        if len(path) < 2:
+            raise self.fail(f"{where}.path", f"expected at least 2 waypoints, got {len(path)}")
+        dof = len(self.seq(path[0], f"{where}.path[0]"))
+        for i, q in enumerate(path):
+            self.vector(q, dof, f"{where}.path[{i}]")
+        times = self.seq(self.field(m, "times", where), f"{where}.times")
+        vels = self.seq(self.field(m, "velocities", where), f"{where}.velocities")
+        if len(times) != len(path) or len(vels) != len(path):
+            raise self.fail(
+                where,
+                f"expected as many times and velocities as waypoints ({len(path)}), got"
+                f" {len(times)} and {len(vels)}",
+            )
+        last = 0.0
+        for i, t in enumerate(times):
+            t = self.number(t, f"{where}.times[{i}]", low=0.0)
+            if t < last:
+                raise self.fail(
+                    f"{where}.times[{i}]", f"expected >= {last:g} (non-decreasing), got {t:g}"
+                )
+            last = t
+        for i, q in enumerate(vels):
+            self.vector(q, dof, f"{where}.velocities[{i}]")
+        phases = self.mapping(self.field(m, "phases", where), f"{where}.phases")
+        for name, ends in phases.items():
+            ends = self.seq(ends, f"{where}.phases.{clip(name)}")
+            if len(ends) != 2 or not all(
+                isinstance(k, int) and not isinstance(k, bool) and 0 <= k < len(path) for k in ends
+            ):
+                raise self.fail(
+                    f"{where}.phases.{clip(name)}",
+                    f"expected [first, last] waypoint indices in 0..{len(path) - 1},"
+                    f" got {excerpt(ends)}",
+                )
+        self.number(self.field(m, "length", where), f"{where}.length", low=0.0)
+        self.number(self.field(m, "duration", where), f"{where}.duration", low=0.0)
+        return m
 
     def verdict(self, v: Any, where: str) -> dict[str, Any]:
         """A grasp's ``validation``: ``held`` a bool, the numbers finite, each push named."""
@@ -507,7 +582,12 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
         ck.mapping(ck.field(vm, "protocol", "validation"), "validation.protocol")
         ck.count(ck.field(vm, "validated", "validation"), "validation.validated")
         ck.count(ck.field(vm, "held", "validation"), "validation.held")
-    return PlanResult(tuple(grasps), tuple(cands), summary, scene, validation)
+    reach = top.get("reach")
+    if reach is not None:
+        rm = ck.mapping(reach, "reach")
+        for key in ("tried", "found", "no_path"):
+            ck.count(ck.field(rm, key, "reach"), f"reach.{key}")
+    return PlanResult(tuple(grasps), tuple(cands), summary, scene, validation, reach)
 
 
 def _held(g: Grasp) -> bool:

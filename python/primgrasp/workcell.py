@@ -25,6 +25,8 @@ if TYPE_CHECKING:
     from primgrasp.scene import _Reader
 
 ARMS: tuple[str, ...] = ("puma560",)
+#: Joints of each built-in arm (the length of ``arm.home``).
+ARM_DOF: dict[str, int] = {"puma560": 6}
 IDENTITY: tuple[tuple[float, ...], tuple[float, ...]] = ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0))
 
 
@@ -54,11 +56,14 @@ class Obstacle:
 
 @dataclass(frozen=True)
 class Arm:
-    """A robot arm carrying the hand: its model name and the world pose of its base frame."""
+    """A robot arm carrying the hand: its model name, the world pose of its base frame and its
+    current configuration ``home`` (rad, one value per joint; None: the model's home), where the
+    reach planner starts and ends (primgrasp.reach)."""
 
     name: str = "puma560"
     position: tuple[float, ...] = (0.0, 0.0, 0.0)
     wxyz: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0)
+    home: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -214,10 +219,13 @@ def parse_workcell(r: _Reader, top: dict[str, Any], obj: dict[str, Any], base: P
     arm = None
     if top.get("arm") is not None:
         a = r.mapping(top["arm"], "arm")
-        r.unknown_keys(a, ("name", "base"), "arm")
+        r.unknown_keys(a, ("name", "base", "home"), "arm")
         name = a.get("name", "puma560")
         if name not in ARMS:
             raise r.fail("arm.name", f"expected one of {', '.join(ARMS)}, got {excerpt(name)}")
         apos, aq = r.pose(a.get("base"), "arm.base")
-        arm = Arm(name, apos, aq)
+        home = None
+        if a.get("home") is not None:
+            home = r.vector(a["home"], ARM_DOF[name], "arm.home")
+        arm = Arm(name, apos, aq, home)
     return Workcell(opos, oq, tuple(obstacles), arm)

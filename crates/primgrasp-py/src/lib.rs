@@ -684,6 +684,200 @@ fn arm_inverse(name: &str, position: [f64; 3], wxyz: [f64; 4], palm_position: [f
     Ok(arm.inverse(&pose_from_wxyz(palm_position, palm_wxyz)))
 }
 
+/// The arm, hand and bodies of one workcell scene for reach planning (core
+/// `arm::reach::ReachWorld`): built once, then asked about many configurations and whole motions
+/// in one call each. Joint arrays are (n, dof) float64, rad; poses are (position, wxyz), the
+/// palm's in the object frame unless a method says world.
+#[pyclass(name = "ReachChecker", frozen, module = "primgrasp._core")]
+struct PyReachChecker {
+    inner: Arc<primgrasp_core::arm::reach::ReachWorld>,
+}
+
+/// What the arm carries, made by `ReachChecker.free_load` or `ReachChecker.carry_load`.
+#[pyclass(name = "ReachLoad", frozen, module = "primgrasp._core")]
+struct PyReachLoad {
+    inner: primgrasp_core::arm::reach::Load,
+}
+
+fn joint_rows(a: &PyReadonlyArray2<f64>, dof: usize, what: &str) -> PyResult<Vec<Vec<f64>>> {
+    let a = a.as_array();
+    if a.ncols() != dof {
+        return Err(value_error(format!("{what}: expected shape (n, {dof}), got {:?}", a.shape())));
+    }
+    if !a.iter().all(|x| x.is_finite()) {
+        return Err(value_error(format!("{what}: expected finite joint values (rad)")));
+    }
+    Ok(a.rows().into_iter().map(|r| r.to_vec()).collect())
+}
+
+fn steps_checked(joint_step: f64, palm_step: f64) -> PyResult<()> {
+    if !(joint_step.is_finite() && joint_step > 0.0 && palm_step.is_finite() && palm_step > 0.0) {
+        return Err(value_error(format!("joint_step, palm_step: must be finite and > 0, got {joint_step}, {palm_step}")));
+    }
+    Ok(())
+}
+
+fn rows_array<'py>(py: Python<'py>, rows: &[Vec<f64>], cols: usize) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    use numpy::PyArrayMethods;
+    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+    numpy::PyArray1::from_vec(py, flat).reshape([rows.len(), cols]).map_err(|e| value_error(e.to_string()))
+}
+
+#[pymethods]
+impl PyReachChecker {
+    /// Number of arm joints.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.inner.arm.dof()
+    }
+
+    /// The arm model's home configuration (rad).
+    #[getter]
+    fn home(&self) -> Vec<f64> {
+        self.inner.arm.home.clone()
+    }
+
+    /// The joint limits (lower, upper) per joint (rad).
+    #[getter]
+    fn limits(&self) -> Vec<(f64, f64)> {
+        self.inner.arm.joints.iter().map(|j| (j.lower, j.upper)).collect()
+    }
+
+    /// The arm link pairs (indices) checked for self-collision.
+    #[getter]
+    fn self_pairs(&self) -> Vec<(usize, usize)> {
+        self.inner.self_pairs().to_vec()
+    }
+
+    /// The load of the hand open at `preshape` with joint overrides `joints` (name -> value),
+    /// checked against the object and every obstacle.
+    #[pyo3(signature = (preshape, joints=std::collections::HashMap::new()))]
+    fn free_load(&self, preshape: &str, joints: std::collections::HashMap<String, f64>) -> PyResult<PyReachLoad> {
+        let p = Preshape::from_name(preshape).ok_or_else(|| value_error(format!("preshape: unknown {preshape:?}")))?;
+        let hand = &self.inner.hand;
+        let st = hand.state_with(hand.open_state(p), &joints);
+        Ok(PyReachLoad { inner: self.inner.free(st) })
+    }
+
+    /// The load of the hand at `joints` (name -> value; others at the open `preshape`) holding
+    /// the object grasped with the palm at (`position`, `wxyz`) (object frame). With `lifting`
+    /// (the grasp configuration), obstacles touched there by the hand or the object are left out.
+    #[pyo3(signature = (preshape, joints, position, wxyz, lifting=None))]
+    fn carry_load(&self, preshape: &str, joints: std::collections::HashMap<String, f64>, position: [f64; 3], wxyz: [f64; 4], lifting: Option<Vec<f64>>) -> PyResult<PyReachLoad> {
+        let p = Preshape::from_name(preshape).ok_or_else(|| value_error(format!("preshape: unknown {preshape:?}")))?;
+        let hand = &self.inner.hand;
+        let st = hand.state_with(hand.open_state(p), &joints);
+        if let Some(q) = &lifting {
+            arm_joints_checked(&self.inner.arm, q)?;
+        }
+        Ok(PyReachLoad { inner: self.inner.carrying(st, &pose_arg(position, wxyz, "grasp")?, lifting.as_deref()) })
+    }
+
+    /// Whether each configuration (row of `q`, (n, dof)) is collision-free under `load`: (n,) bools.
+    fn valid(&self, load: &PyReachLoad, q: PyReadonlyArray2<'_, f64>) -> PyResult<Vec<bool>> {
+        let rows = joint_rows(&q, self.inner.arm.dof(), "q")?;
+        Ok(rows.iter().map(|r| self.inner.valid(&load.inner, r)).collect())
+    }
+
+    /// What collides at configuration `q` under `load`: "a / b" pairs of link or body names
+    /// (empty when `q` is valid; "joint limits" when outside them).
+    fn collisions(&self, load: &PyReachLoad, q: Vec<f64>) -> PyResult<Vec<String>> {
+        arm_joints_checked(&self.inner.arm, &q)?;
+        Ok(self.inner.collisions(&load.inner, &q))
+    }
+
+    /// Whether each straight motion `a[i] -> b[i]` ((m, dof) each) is collision-free at joint
+    /// steps of at most `joint_step` (rad) and palm steps of at most `palm_step` (m): (m,) bools.
+    fn motions(&self, load: &PyReachLoad, a: PyReadonlyArray2<'_, f64>, b: PyReadonlyArray2<'_, f64>, joint_step: f64, palm_step: f64) -> PyResult<Vec<bool>> {
+        steps_checked(joint_step, palm_step)?;
+        let (a, b) = (joint_rows(&a, self.inner.arm.dof(), "a")?, joint_rows(&b, self.inner.arm.dof(), "b")?);
+        if a.len() != b.len() {
+            return Err(value_error(format!("a, b: expected the same number of rows, got {} and {}", a.len(), b.len())));
+        }
+        Ok(a.iter().zip(&b).map(|(x, y)| self.inner.motion_valid(&load.inner, x, y, joint_step, palm_step)).collect())
+    }
+
+    /// The index of the first segment of the waypoints `path` ((k, dof)) that is not
+    /// collision-free at that resolution, or None when the whole path is.
+    fn first_invalid(&self, load: &PyReachLoad, path: PyReadonlyArray2<'_, f64>, joint_step: f64, palm_step: f64) -> PyResult<Option<usize>> {
+        steps_checked(joint_step, palm_step)?;
+        let rows = joint_rows(&path, self.inner.arm.dof(), "path")?;
+        Ok(self.inner.first_invalid(&load.inner, &rows, joint_step, palm_step))
+    }
+
+    /// The waypoints `path` ((k, dof)) with every segment subdivided to that resolution: (N, dof).
+    fn interpolate<'py>(&self, py: Python<'py>, path: PyReadonlyArray2<'py, f64>, joint_step: f64, palm_step: f64) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        steps_checked(joint_step, palm_step)?;
+        let rows = joint_rows(&path, self.inner.arm.dof(), "path")?;
+        let mut out: Vec<Vec<f64>> = rows.first().cloned().into_iter().collect();
+        for w in rows.windows(2) {
+            out.extend(self.inner.interpolate(&w[0], &w[1], joint_step, palm_step).into_iter().skip(1));
+        }
+        rows_array(py, &out, self.inner.arm.dof())
+    }
+
+    /// The palm poses at each configuration ((n, dof)): (n, 7) rows of position (m) and wxyz, in
+    /// the world (`world=True`) or the object frame.
+    #[pyo3(signature = (q, world=true))]
+    fn palm_poses<'py>(&self, py: Python<'py>, q: PyReadonlyArray2<'py, f64>, world: bool) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        let rows = joint_rows(&q, self.inner.arm.dof(), "q")?;
+        let out: Vec<Vec<f64>> = rows
+            .iter()
+            .map(|r| {
+                let p = if world { self.inner.palm(r) } else { self.inner.palm_in_object(r) };
+                let (t, w) = pose_to_wxyz(&p);
+                t.iter().chain(&w).copied().collect()
+            })
+            .collect();
+        rows_array(py, &out, 7)
+    }
+
+    /// The collision-free (under `load`) IK solution nearest `reference` for the palm at
+    /// (`position`, `wxyz`) (object frame), or None.
+    fn configuration(&self, load: &PyReachLoad, position: [f64; 3], wxyz: [f64; 4], reference: Vec<f64>) -> PyResult<Option<Vec<f64>>> {
+        arm_joints_checked(&self.inner.arm, &reference)?;
+        let palm = self.inner.to_object().inverse() * pose_arg(position, wxyz, "palm")?;
+        let mut sols = self.inner.arm.inverse_near(&(palm * self.inner.mount.inverse()), &reference);
+        sols.retain(|q| self.inner.valid(&load.inner, q));
+        Ok(self.inner.arm.nearest(&sols, &reference))
+    }
+
+    /// The straight palm line from the palm at `start` to the palm at (`position`, `wxyz`)
+    /// (object frame), in steps of at most `step` (m), by IK nearest the previous configuration:
+    /// (k, dof) with `start` first, or None when IK fails or jumps on the way.
+    fn line<'py>(&self, py: Python<'py>, start: Vec<f64>, position: [f64; 3], wxyz: [f64; 4], step: f64) -> PyResult<Option<Bound<'py, numpy::PyArray2<f64>>>> {
+        arm_joints_checked(&self.inner.arm, &start)?;
+        if !(step.is_finite() && step > 0.0) {
+            return Err(value_error(format!("step: must be finite and > 0, got {step}")));
+        }
+        let to = self.inner.to_object().inverse() * pose_arg(position, wxyz, "palm")?;
+        match self.inner.line(&start, &to, step) {
+            Some(rows) => Ok(Some(rows_array(py, &rows, self.inner.arm.dof())?)),
+            None => Ok(None),
+        }
+    }
+}
+
+/// A reach checker for an object mesh (object frame) in a workcell with an arm, carrying `hand`
+/// (None: the Barrett) on its flange. Arguments as for `plan`.
+#[pyfunction]
+#[pyo3(signature = (vertices, triangles, *, object_pose=None, obstacles=vec![], arm, hand=None))]
+fn reach_checker<'py>(
+    vertices: PyReadonlyArray2<'py, f64>,
+    triangles: PyReadonlyArray2<'py, i64>,
+    object_pose: Option<([f64; 3], [f64; 4])>,
+    obstacles: Vec<ObstacleArg<'py>>,
+    arm: (String, [f64; 3], [f64; 4]),
+    hand: Option<PyRef<'py, PyHand>>,
+) -> PyResult<PyReachChecker> {
+    let verts = vertices_from(&vertices, "vertices")?;
+    let faces = triangles_from(&triangles, verts.len(), "triangles")?;
+    let workcell = build_workcell(object_pose, obstacles, Some(arm))?;
+    let hand = build_hand(hand.as_deref(), vec![])?;
+    let inner = primgrasp_core::arm::reach::ReachWorld::new(&workcell, hand, verts, faces).map_err(|e| value_error(e.to_string()))?;
+    Ok(PyReachChecker { inner: Arc::new(inner) })
+}
+
 /// The compiled core of primgrasp.
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -702,6 +896,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(arm_palm_pose, m)?)?;
     m.add_function(wrap_pyfunction!(arm_links, m)?)?;
     m.add_function(wrap_pyfunction!(arm_inverse, m)?)?;
+    m.add_class::<PyReachChecker>()?;
+    m.add_class::<PyReachLoad>()?;
+    m.add_function(wrap_pyfunction!(reach_checker, m)?)?;
     quality_bindings::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -9,6 +9,7 @@ side of it, 12 cm clear of its widest point.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 WORKCELL_EXAMPLES: tuple[str, ...] = (
@@ -22,6 +23,9 @@ BENCH_HEIGHT = 0.45
 OBJECT_X = 0.6
 OBSTACLE = (0.10, 0.10, 0.30)
 CLEARANCE = 0.12
+#: Where the arm stands before and after a grasp (rad): (0, 135, -180, 0, -45, 0) degrees, the
+#: hand above the bench and clear of it (the Puma model's own home reaches into the bench).
+ARM_HOME = tuple(math.radians(d) for d in (0.0, 135.0, -180.0, 0.0, -45.0, 0.0))
 
 
 def workcell_doc(name: str, mesh_bounds: Any) -> dict[str, Any]:
@@ -49,5 +53,9 @@ def workcell_doc(name: str, mesh_bounds: Any) -> dict[str, Any]:
             }
             for i, s in enumerate((-1.0, 1.0))
         ],
-        "arm": {"name": "puma560", "base": {"position": [0.0, 0.0, SHOULDER_HEIGHT]}},
+        "arm": {
+            "name": "puma560",
+            "base": {"position": [0.0, 0.0, SHOULDER_HEIGHT]},
+            "home": list(ARM_HOME),
+        },
     }

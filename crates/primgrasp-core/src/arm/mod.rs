@@ -37,6 +37,7 @@
 
 pub mod numeric;
 pub mod puma560;
+pub mod reach;
 
 use nalgebra::{DMatrix, UnitQuaternion};
 

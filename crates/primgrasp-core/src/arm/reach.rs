@@ -1,0 +1,349 @@
+//! Collision checks for reach planning (the paper's section 7): is an arm configuration, or a
+//! whole straight joint-space motion, free of collisions, with the hand open or carrying the
+//! object. A sampling planner (OMPL, on the Python side) asks these questions; one call checks a
+//! whole motion, so the planner never pays one foreign call per state.
+//!
+//! # What is checked at a configuration `q`
+//!
+//! - `q` within the joint limits;
+//! - every arm link (`links[0..=n]`) against the bodies of the load (the object and the
+//!   obstacles when the hand is open; the obstacles when carrying);
+//! - the arm against itself: link pairs that are not adjacent and do not overlap at the home
+//!   configuration (a pair that overlaps at home is part of the model's design, as MoveIt's
+//!   "always in collision" pairs);
+//! - every hand link at the load's hand state against the same bodies, and against the arm links
+//!   `0..=n-2` (the last two links carry the wrist and the flange the hand is mounted on);
+//! - when carrying: the object, as its convex hull (conservative), against the obstacles and the
+//!   arm links `0..=n-2`. The hand does not collide with the object it holds.
+//!
+//! Frames are as in [`crate::workcell`]: bodies in the object frame, the arm's base in the world;
+//! arm poses are mapped with `T_obj<-world`. The palm sits at `tool(q) * mount`.
+//!
+//! # Motions
+//!
+//! A straight joint-space motion `a -> b` is checked at `k + 1` evenly spaced states, with `k`
+//! the smallest count that keeps every joint step within `joint_step` (rad) and every palm step
+//! within `palm_step` (m). The states are checked coarse to fine (the ends, then the midpoint,
+//! then the quarter points, ...), so that a blocked motion is usually found blocked early.
+
+use parry3d_f64::query;
+
+use crate::arm::SerialArm;
+use crate::collision::{mesh_body, BodyKind, World};
+use crate::hand::{ConvexPiece, HandModel, HandState, Link, PieceError};
+use crate::math::{Pose, Pt3};
+use crate::workcell::{Obstacle, Workcell, WorkcellError};
+
+/// Most subdivisions of one motion: a motion that would need more is checked at this many
+/// states (about 30 m of palm travel at 1 mm).
+pub const MAX_MOTION_STEPS: usize = 30_000;
+
+/// Largest joint change (rad) accepted between two IK solutions one Cartesian step apart: a
+/// larger one is a branch switch or a singularity, and the line is refused.
+pub const MAX_LINE_JUMP: f64 = 0.1;
+
+/// What the arm carries: the hand's joint values, and the object when it is held.
+#[derive(Clone)]
+pub struct Load {
+    /// The hand's state.
+    pub hand: HandState,
+    /// The object's pose in the palm frame, when carried.
+    pub carried: Option<Pose>,
+    /// The bodies checked (object frame).
+    world: World,
+}
+
+/// The arm, hand and bodies of one scene, built once per scene for many checks.
+#[derive(Clone)]
+pub struct ReachWorld {
+    /// The arm.
+    pub arm: SerialArm,
+    /// The hand on its flange.
+    pub hand: HandModel,
+    /// The palm frame in the arm's tool frame (the profile's mount, or the identity).
+    pub mount: Pose,
+    /// World to object frame.
+    to_obj: Pose,
+    /// Object and obstacles (object first), object frame.
+    world: World,
+    /// The object's convex hull, object frame.
+    object_hull: Link,
+    /// Arm link pairs checked against each other.
+    self_pairs: Vec<(usize, usize)>,
+}
+
+/// Why a reach world could not be made.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ReachError {
+    /// The workcell has no arm.
+    #[error("the workcell has no arm")]
+    NoArm,
+    /// The object mesh was refused.
+    #[error("object: {0}")]
+    Object(#[from] WorkcellError),
+    /// The object's hull could not be made.
+    #[error("object hull: {0}")]
+    Hull(#[from] PieceError),
+}
+
+impl ReachWorld {
+    /// The reach world of an object mesh (object frame: vertices in m, triangles) in `workcell`,
+    /// with `hand` on the workcell's arm.
+    pub fn new(workcell: &Workcell, hand: HandModel, vertices: Vec<Pt3>, triangles: Vec<[u32; 3]>) -> Result<Self, ReachError> {
+        let arm = workcell.arm.clone().ok_or(ReachError::NoArm)?;
+        let hull = ConvexPiece::hull(&vertices, &Pose::identity())?;
+        let object = Obstacle::new("object", vertices, triangles, Pose::identity(), "")?;
+        let to_obj = workcell.object_pose.inverse();
+        let mut bodies = vec![mesh_body(BodyKind::Object, object.mesh.clone(), object.solid.clone(), Pose::identity())];
+        for (i, o) in workcell.obstacles.iter().enumerate() {
+            bodies.push(mesh_body(BodyKind::Obstacle(i), o.mesh.clone(), o.solid.clone(), to_obj * o.pose));
+        }
+        let mount = hand.mount.unwrap_or_else(Pose::identity);
+        let object_hull = Link { name: "object.hull".to_owned(), pieces: vec![hull], material: String::new() };
+        let mut me = Self { arm, hand, mount, to_obj, world: World { bodies }, object_hull, self_pairs: Vec::new() };
+        // Non-adjacent pairs, less those that overlap at home (built that way).
+        let home = me.arm.link_poses(&me.arm.home);
+        let n = me.arm.links.len();
+        me.self_pairs = (0..n)
+            .flat_map(|i| (i + 2..n).map(move |j| (i, j)))
+            .filter(|&(i, j)| !links_overlap(&me.arm.links[i], &home[i], &me.arm.links[j], &home[j]))
+            .collect();
+        Ok(me)
+    }
+
+    /// The arm link pairs checked for self-collision.
+    pub fn self_pairs(&self) -> &[(usize, usize)] {
+        &self.self_pairs
+    }
+
+    /// The load of the open (or any non-holding) hand at `hand`: checked against the object and
+    /// every obstacle.
+    pub fn free(&self, hand: HandState) -> Load {
+        Load { hand, carried: None, world: self.world.clone() }
+    }
+
+    /// The load of the hand at `hand` holding the object grasped with the palm at `grasp_palm`
+    /// (object frame). With `lifting`, obstacles that the hand or the object touch at the grasp
+    /// configuration `at` are left out (the object leaves its support along the lift); otherwise
+    /// every obstacle is checked.
+    pub fn carrying(&self, hand: HandState, grasp_palm: &Pose, lifting: Option<&[f64]>) -> Load {
+        let carried = grasp_palm.inverse();
+        let mut bodies: Vec<_> = self.world.bodies.iter().filter(|b| b.kind != BodyKind::Object).cloned().collect();
+        if let Some(at) = lifting {
+            let palm = self.palm_in_object(at);
+            let obj_pose = palm * carried;
+            let links: Vec<_> = self.hand.link_poses(&hand);
+            bodies.retain(|b| {
+                let one = World { bodies: vec![b.clone()] };
+                let touches_hand = links.iter().any(|(id, local)| one.intersects(self.hand.link(*id), &(palm * local)));
+                !(touches_hand || one.intersects(&self.object_hull, &obj_pose))
+            });
+        }
+        Load { hand, carried: Some(carried), world: World { bodies } }
+    }
+
+    /// The palm pose at `q` in the world.
+    pub fn palm(&self, q: &[f64]) -> Pose {
+        self.arm.tool_pose(q) * self.mount
+    }
+
+    /// The palm pose at `q` in the object frame.
+    pub fn palm_in_object(&self, q: &[f64]) -> Pose {
+        self.to_obj * self.palm(q)
+    }
+
+    /// World to object frame.
+    pub fn to_object(&self) -> Pose {
+        self.to_obj
+    }
+
+    /// Whether configuration `q` is collision-free under `load` (see the module docs).
+    pub fn valid(&self, load: &Load, q: &[f64]) -> bool {
+        if !self.arm.within_limits(q) {
+            return false;
+        }
+        let frames: Vec<Pose> = self.arm.forward(q).iter().map(|f| self.to_obj * f).collect();
+        let n = self.arm.links.len();
+        // Arm links against the bodies, then against each other.
+        if self.arm.links.iter().zip(&frames).any(|(l, p)| load.world.intersects(l, p)) {
+            return false;
+        }
+        if self.self_pairs.iter().any(|&(i, j)| links_overlap(&self.arm.links[i], &frames[i], &self.arm.links[j], &frames[j])) {
+            return false;
+        }
+        // The hand against the bodies and the arm up to the forearm.
+        let palm = frames[self.arm.palm_index()] * self.mount;
+        let near = n.saturating_sub(2);
+        for (id, local) in self.hand.link_poses(&load.hand) {
+            let pose = palm * local;
+            let link = self.hand.link(id);
+            if load.world.intersects(link, &pose) || (0..near).any(|i| links_overlap(link, &pose, &self.arm.links[i], &frames[i])) {
+                return false;
+            }
+        }
+        // The carried object's hull against the bodies and the arm.
+        if let Some(carried) = &load.carried {
+            let pose = palm * carried;
+            if load.world.intersects(&self.object_hull, &pose) || (0..near).any(|i| links_overlap(&self.object_hull, &pose, &self.arm.links[i], &frames[i])) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// What collides at `q` under `load`, each as `"a / b"` (link or body names; empty when
+    /// [`ReachWorld::valid`] holds, `"joint limits"` when `q` is outside them): for messages.
+    pub fn collisions(&self, load: &Load, q: &[f64]) -> Vec<String> {
+        if !self.arm.within_limits(q) {
+            return vec!["joint limits".to_owned()];
+        }
+        let body_name = |k: BodyKind| match k {
+            BodyKind::Object => "object".to_owned(),
+            BodyKind::Obstacle(i) => format!("obstacle{i}"),
+        };
+        let hits = |link: &Link, pose: &Pose| -> Vec<String> {
+            load.world.bodies.iter().filter(|b| World { bodies: vec![(*b).clone()] }.intersects(link, pose)).map(|b| format!("{} / {}", link.name, body_name(b.kind))).collect()
+        };
+        let frames: Vec<Pose> = self.arm.forward(q).iter().map(|f| self.to_obj * f).collect();
+        let mut out = Vec::new();
+        for (l, p) in self.arm.links.iter().zip(&frames) {
+            out.extend(hits(l, p));
+        }
+        for &(i, j) in &self.self_pairs {
+            if links_overlap(&self.arm.links[i], &frames[i], &self.arm.links[j], &frames[j]) {
+                out.push(format!("{} / {}", self.arm.links[i].name, self.arm.links[j].name));
+            }
+        }
+        let palm = frames[self.arm.palm_index()] * self.mount;
+        let near = self.arm.links.len().saturating_sub(2);
+        let mut movers: Vec<(&Link, Pose)> = self.hand.link_poses(&load.hand).into_iter().map(|(id, local)| (self.hand.link(id), palm * local)).collect();
+        if let Some(c) = &load.carried {
+            movers.push((&self.object_hull, palm * c));
+        }
+        for (link, pose) in movers {
+            out.extend(hits(link, &pose));
+            for i in 0..near {
+                if links_overlap(link, &pose, &self.arm.links[i], &frames[i]) {
+                    out.push(format!("{} / {}", link.name, self.arm.links[i].name));
+                }
+            }
+        }
+        out
+    }
+
+    /// The number of segments `k` that keep every joint step of `a -> b` within `joint_step`
+    /// (rad) and every palm step within `palm_step` (m), at most [`MAX_MOTION_STEPS`].
+    pub fn segments(&self, a: &[f64], b: &[f64], joint_step: f64, palm_step: f64) -> usize {
+        let dq = a.iter().zip(b).map(|(x, y)| (y - x).abs()).fold(0.0, f64::max);
+        let mut k = ((dq / joint_step).ceil() as usize).max(1);
+        // Palm steps: refine until the largest step between consecutive states fits.
+        loop {
+            let mut prev = self.palm(a).translation.vector;
+            let mut worst: f64 = 0.0;
+            for s in 1..=k {
+                let p = self.palm(&lerp(a, b, s as f64 / k as f64)).translation.vector;
+                worst = worst.max((p - prev).norm());
+                prev = p;
+            }
+            if worst <= palm_step || k >= MAX_MOTION_STEPS {
+                return k.min(MAX_MOTION_STEPS);
+            }
+            k = ((k as f64 * worst / palm_step * 1.05).ceil() as usize).max(k + 1);
+        }
+    }
+
+    /// The states of `a -> b` at the resolution of [`ReachWorld::segments`], `a` and `b`
+    /// included.
+    pub fn interpolate(&self, a: &[f64], b: &[f64], joint_step: f64, palm_step: f64) -> Vec<Vec<f64>> {
+        let k = self.segments(a, b, joint_step, palm_step);
+        (0..=k).map(|s| lerp(a, b, s as f64 / k as f64)).collect()
+    }
+
+    /// Whether the straight motion `a -> b` is collision-free at the resolution of
+    /// [`ReachWorld::segments`], checked coarse to fine.
+    pub fn motion_valid(&self, load: &Load, a: &[f64], b: &[f64], joint_step: f64, palm_step: f64) -> bool {
+        let k = self.segments(a, b, joint_step, palm_step);
+        coarse_to_fine(k).into_iter().all(|s| self.valid(load, &lerp(a, b, s as f64 / k as f64)))
+    }
+
+    /// The index of the first segment of `path` that is not collision-free (`None`: all are).
+    pub fn first_invalid(&self, load: &Load, path: &[Vec<f64>], joint_step: f64, palm_step: f64) -> Option<usize> {
+        path.windows(2).position(|w| !self.motion_valid(load, &w[0], &w[1], joint_step, palm_step))
+    }
+
+    /// The straight palm line from the palm at `from` to the world palm pose `to`, in steps of at
+    /// most `step` (m) with the rotation interpolated (slerp), each solved by IK nearest the
+    /// previous configuration. `None` when some step has no IK solution or needs a joint jump of
+    /// more than [`MAX_LINE_JUMP`]. The first entry is `from`; the last reaches `to`.
+    pub fn line(&self, from: &[f64], to: &Pose, step: f64) -> Option<Vec<Vec<f64>>> {
+        let start = self.palm(from);
+        let dist = (to.translation.vector - start.translation.vector).norm();
+        let m = ((dist / step).ceil() as usize).max(1);
+        let inv_mount = self.mount.inverse();
+        let mut out = vec![from.to_vec()];
+        for s in 1..=m {
+            let t = s as f64 / m as f64;
+            let p = start.translation.vector.lerp(&to.translation.vector, t);
+            let r = start.rotation.slerp(&to.rotation, t);
+            let palm = Pose::from_parts(p.into(), r);
+            let prev = out.last().expect("non-empty");
+            let sols = self.arm.inverse_near(&(palm * inv_mount), prev);
+            let q = self.arm.nearest(&sols, prev)?;
+            if q.iter().zip(prev).any(|(a, b)| (a - b).abs() > MAX_LINE_JUMP) {
+                return None;
+            }
+            out.push(q);
+        }
+        Some(out)
+    }
+}
+
+/// Whether any piece of `a` at `pa` overlaps any piece of `b` at `pb`.
+fn links_overlap(a: &Link, pa: &Pose, b: &Link, pb: &Pose) -> bool {
+    a.pieces.iter().any(|x| {
+        let px = pa * x.local;
+        b.pieces.iter().any(|y| query::intersection_test(&px, x.shape.as_ref(), &(pb * y.local), y.shape.as_ref()).unwrap_or(true))
+    })
+}
+
+fn lerp(a: &[f64], b: &[f64], t: f64) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| if t >= 1.0 { *y } else { x + (y - x) * t }).collect()
+}
+
+/// The state indices `0..=k` in coarse-to-fine order: `0`, `k`, then the multiples of each
+/// halving stride not yet listed.
+fn coarse_to_fine(k: usize) -> Vec<usize> {
+    let mut out = vec![0, k];
+    let mut seen = vec![false; k + 1];
+    seen[0] = true;
+    seen[k] = true;
+    let mut stride = k.next_power_of_two();
+    while stride > 1 {
+        stride /= 2;
+        let mut s = stride;
+        while s < k {
+            if !seen[s] {
+                seen[s] = true;
+                out.push(s);
+            }
+            s += stride;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coarse_to_fine_lists_every_state_once() {
+        for k in 1..40 {
+            let mut v = coarse_to_fine(k);
+            v.sort_unstable();
+            v.dedup();
+            assert_eq!(v, (0..=k).collect::<Vec<_>>(), "k = {k}");
+        }
+    }
+}
