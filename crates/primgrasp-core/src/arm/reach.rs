@@ -26,10 +26,11 @@
 //! within `palm_step` (m). The states are checked coarse to fine (the ends, then the midpoint,
 //! then the quarter points, ...), so that a blocked motion is usually found blocked early.
 
-use parry3d_f64::query;
+use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::query::{self, PointQuery};
 
 use crate::arm::SerialArm;
-use crate::collision::{mesh_body, BodyKind, World};
+use crate::collision::{mesh_body, Body, BodyKind, World};
 use crate::hand::{ConvexPiece, HandModel, HandState, Link, PieceError};
 use crate::math::{Pose, Pt3};
 use crate::workcell::{Obstacle, Workcell, WorkcellError};
@@ -49,8 +50,22 @@ pub struct Load {
     pub hand: HandState,
     /// The object's pose in the palm frame, when carried.
     pub carried: Option<Pose>,
-    /// The bodies checked (object frame).
-    world: World,
+    /// The bodies checked (object frame), each with its bounding box.
+    bodies: Vec<(Body, Aabb)>,
+}
+
+/// Each piece's bounding sphere (centre in the link frame, radius): the broad phase.
+type Spheres = Vec<(Pt3, f64)>;
+
+fn spheres(link: &Link) -> Spheres {
+    link.pieces.iter().map(|p| p.bounding_sphere()).collect()
+}
+
+fn boxed(bodies: impl IntoIterator<Item = Body>) -> Vec<(Body, Aabb)> {
+    bodies.into_iter().map(|b| {
+        let aabb = b.shape.compute_aabb(&b.pose);
+        (b, aabb)
+    }).collect()
 }
 
 /// The arm, hand and bodies of one scene, built once per scene for many checks.
@@ -70,6 +85,10 @@ pub struct ReachWorld {
     object_hull: Link,
     /// Arm link pairs checked against each other.
     self_pairs: Vec<(usize, usize)>,
+    /// Bounding spheres of the arm links, the hand links (by link index) and the hull.
+    arm_spheres: Vec<Spheres>,
+    hand_spheres: Vec<Spheres>,
+    hull_spheres: Spheres,
 }
 
 /// Why a reach world could not be made.
@@ -101,13 +120,16 @@ impl ReachWorld {
         }
         let mount = hand.mount.unwrap_or_else(Pose::identity);
         let object_hull = Link { name: "object.hull".to_owned(), pieces: vec![hull], material: String::new() };
-        let mut me = Self { arm, hand, mount, to_obj, world: World { bodies }, object_hull, self_pairs: Vec::new() };
+        let arm_spheres = arm.links.iter().map(spheres).collect();
+        let hand_spheres = hand.links.iter().map(spheres).collect();
+        let hull_spheres = spheres(&object_hull);
+        let mut me = Self { arm, hand, mount, to_obj, world: World { bodies }, object_hull, self_pairs: Vec::new(), arm_spheres, hand_spheres, hull_spheres };
         // Non-adjacent pairs, less those that overlap at home (built that way).
         let home = me.arm.link_poses(&me.arm.home);
         let n = me.arm.links.len();
         me.self_pairs = (0..n)
             .flat_map(|i| (i + 2..n).map(move |j| (i, j)))
-            .filter(|&(i, j)| !links_overlap(&me.arm.links[i], &home[i], &me.arm.links[j], &home[j]))
+            .filter(|&(i, j)| !links_overlap(&me.arm.links[i], &me.arm_spheres[i], &home[i], &me.arm.links[j], &me.arm_spheres[j], &home[j]))
             .collect();
         Ok(me)
     }
@@ -120,7 +142,7 @@ impl ReachWorld {
     /// The load of the open (or any non-holding) hand at `hand`: checked against the object and
     /// every obstacle.
     pub fn free(&self, hand: HandState) -> Load {
-        Load { hand, carried: None, world: self.world.clone() }
+        Load { hand, carried: None, bodies: boxed(self.world.bodies.iter().cloned()) }
     }
 
     /// The load of the hand at `hand` holding the object grasped with the palm at `grasp_palm`
@@ -129,18 +151,18 @@ impl ReachWorld {
     /// every obstacle is checked.
     pub fn carrying(&self, hand: HandState, grasp_palm: &Pose, lifting: Option<&[f64]>) -> Load {
         let carried = grasp_palm.inverse();
-        let mut bodies: Vec<_> = self.world.bodies.iter().filter(|b| b.kind != BodyKind::Object).cloned().collect();
+        let mut bodies = boxed(self.world.bodies.iter().filter(|b| b.kind != BodyKind::Object).cloned());
         if let Some(at) = lifting {
             let palm = self.palm_in_object(at);
             let obj_pose = palm * carried;
             let links: Vec<_> = self.hand.link_poses(&hand);
             bodies.retain(|b| {
-                let one = World { bodies: vec![b.clone()] };
-                let touches_hand = links.iter().any(|(id, local)| one.intersects(self.hand.link(*id), &(palm * local)));
-                !(touches_hand || one.intersects(&self.object_hull, &obj_pose))
+                let one = std::slice::from_ref(b);
+                let touches_hand = links.iter().any(|(id, local)| link_hits(self.hand.link(*id), &self.hand_spheres[id.0], &(palm * local), one));
+                !(touches_hand || link_hits(&self.object_hull, &self.hull_spheres, &obj_pose, one))
             });
         }
-        Load { hand, carried: Some(carried), world: World { bodies } }
+        Load { hand, carried: Some(carried), bodies }
     }
 
     /// The palm pose at `q` in the world.
@@ -166,10 +188,14 @@ impl ReachWorld {
         let frames: Vec<Pose> = self.arm.forward(q).iter().map(|f| self.to_obj * f).collect();
         let n = self.arm.links.len();
         // Arm links against the bodies, then against each other.
-        if self.arm.links.iter().zip(&frames).any(|(l, p)| load.world.intersects(l, p)) {
+        let arm = |i: usize| (&self.arm.links[i], &self.arm_spheres[i], &frames[i]);
+        if (0..n).any(|i| link_hits(&self.arm.links[i], &self.arm_spheres[i], &frames[i], &load.bodies)) {
             return false;
         }
-        if self.self_pairs.iter().any(|&(i, j)| links_overlap(&self.arm.links[i], &frames[i], &self.arm.links[j], &frames[j])) {
+        if self.self_pairs.iter().any(|&(i, j)| {
+            let ((la, sa, pa), (lb, sb, pb)) = (arm(i), arm(j));
+            links_overlap(la, sa, pa, lb, sb, pb)
+        }) {
             return false;
         }
         // The hand against the bodies and the arm up to the forearm.
@@ -177,15 +203,16 @@ impl ReachWorld {
         let near = n.saturating_sub(2);
         for (id, local) in self.hand.link_poses(&load.hand) {
             let pose = palm * local;
-            let link = self.hand.link(id);
-            if load.world.intersects(link, &pose) || (0..near).any(|i| links_overlap(link, &pose, &self.arm.links[i], &frames[i])) {
+            let (link, sph) = (self.hand.link(id), &self.hand_spheres[id.0]);
+            if link_hits(link, sph, &pose, &load.bodies) || (0..near).any(|i| links_overlap(link, sph, &pose, &self.arm.links[i], &self.arm_spheres[i], &frames[i])) {
                 return false;
             }
         }
         // The carried object's hull against the bodies and the arm.
         if let Some(carried) = &load.carried {
             let pose = palm * carried;
-            if load.world.intersects(&self.object_hull, &pose) || (0..near).any(|i| links_overlap(&self.object_hull, &pose, &self.arm.links[i], &frames[i])) {
+            let (hull, sph) = (&self.object_hull, &self.hull_spheres);
+            if link_hits(hull, sph, &pose, &load.bodies) || (0..near).any(|i| links_overlap(hull, sph, &pose, &self.arm.links[i], &self.arm_spheres[i], &frames[i])) {
                 return false;
             }
         }
@@ -203,15 +230,17 @@ impl ReachWorld {
             BodyKind::Obstacle(i) => format!("obstacle{i}"),
         };
         let hits = |link: &Link, pose: &Pose| -> Vec<String> {
-            load.world.bodies.iter().filter(|b| World { bodies: vec![(*b).clone()] }.intersects(link, pose)).map(|b| format!("{} / {}", link.name, body_name(b.kind))).collect()
+            let sph = spheres(link);
+            load.bodies.iter().filter(|b| link_hits(link, &sph, pose, std::slice::from_ref(*b))).map(|(b, _)| format!("{} / {}", link.name, body_name(b.kind))).collect()
         };
+        let overlap = |a: &Link, pa: &Pose, b: &Link, pb: &Pose| links_overlap(a, &spheres(a), pa, b, &spheres(b), pb);
         let frames: Vec<Pose> = self.arm.forward(q).iter().map(|f| self.to_obj * f).collect();
         let mut out = Vec::new();
         for (l, p) in self.arm.links.iter().zip(&frames) {
             out.extend(hits(l, p));
         }
         for &(i, j) in &self.self_pairs {
-            if links_overlap(&self.arm.links[i], &frames[i], &self.arm.links[j], &frames[j]) {
+            if overlap(&self.arm.links[i], &frames[i], &self.arm.links[j], &frames[j]) {
                 out.push(format!("{} / {}", self.arm.links[i].name, self.arm.links[j].name));
             }
         }
@@ -224,7 +253,7 @@ impl ReachWorld {
         for (link, pose) in movers {
             out.extend(hits(link, &pose));
             for i in 0..near {
-                if links_overlap(link, &pose, &self.arm.links[i], &frames[i]) {
+                if overlap(link, &pose, &self.arm.links[i], &frames[i]) {
                     out.push(format!("{} / {}", link.name, self.arm.links[i].name));
                 }
             }
@@ -299,11 +328,32 @@ impl ReachWorld {
     }
 }
 
-/// Whether any piece of `a` at `pa` overlaps any piece of `b` at `pb`.
-fn links_overlap(a: &Link, pa: &Pose, b: &Link, pb: &Pose) -> bool {
-    a.pieces.iter().any(|x| {
+/// Whether any piece of `a` at `pa` overlaps any piece of `b` at `pb`; pieces whose bounding
+/// spheres (`sa`, `sb`) are apart are not tested further.
+fn links_overlap(a: &Link, sa: &Spheres, pa: &Pose, b: &Link, sb: &Spheres, pb: &Pose) -> bool {
+    let cb: Vec<Pt3> = sb.iter().map(|(c, _)| pb * c).collect();
+    a.pieces.iter().zip(sa).any(|(x, (ca, ra))| {
+        let ca = pa * ca;
         let px = pa * x.local;
-        b.pieces.iter().any(|y| query::intersection_test(&px, x.shape.as_ref(), &(pb * y.local), y.shape.as_ref()).unwrap_or(true))
+        b.pieces.iter().zip(sb).zip(&cb).any(|((y, (_, rb)), cy)| {
+            (ca - cy).norm() <= ra + rb && query::intersection_test(&px, x.shape.as_ref(), &(pb * y.local), y.shape.as_ref()).unwrap_or(true)
+        })
+    })
+}
+
+/// Whether any piece of `link` at `pose` overlaps one of `bodies` (crosses its surface, or lies
+/// wholly inside a solid body), as [`World::intersects`]; a piece whose bounding sphere misses a
+/// body's bounding box is not tested against it.
+fn link_hits(link: &Link, sph: &Spheres, pose: &Pose, bodies: &[(Body, Aabb)]) -> bool {
+    link.pieces.iter().zip(sph).any(|(p, (c, r))| {
+        let c = pose * c;
+        let pp = pose * p.local;
+        bodies.iter().any(|(b, aabb)| {
+            let gap = (c.coords - c.coords.sup(&aabb.mins.coords).inf(&aabb.maxs.coords)).norm();
+            gap <= *r
+                && (query::intersection_test(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref()).unwrap_or(true)
+                    || b.solid.as_ref().is_some_and(|s| s.contains_point(&b.pose, &(pose * p.inside))))
+        })
     })
 }
 
