@@ -11,6 +11,7 @@ from primgrasp import examples, quality
 from primgrasp._core import __version__
 from primgrasp.api import generate_candidates, plan
 from primgrasp.hands import BUILTIN_HANDS, Hand, HandError, builtin_hand, load_hand
+from primgrasp.reach import ReachSettings, joint_trajectory, reach
 from primgrasp.results import (
     SCHEMA_VERSION,
     CandidateResult,
@@ -48,6 +49,7 @@ __all__ = [
     "PlanResult",
     "PlanSummary",
     "Primitive",
+    "ReachSettings",
     "ResultsError",
     "Sampling",
     "Scene",
@@ -59,12 +61,14 @@ __all__ = [
     "example_scene",
     "examples",
     "generate_candidates",
+    "joint_trajectory",
     "load_hand",
     "load_mesh",
     "load_results",
     "load_scene",
     "plan",
     "quality",
+    "reach",
     "scene_from_dict",
     "validate",
 ]

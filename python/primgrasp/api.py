@@ -138,9 +138,7 @@ def scene_summary(scene: Scene, hand: Hand | None = None) -> dict[str, Any]:
                     "position": list(scene.workcell.arm.position),
                     "wxyz": list(scene.workcell.arm.wxyz),
                 },
-                "home": None
-                if scene.workcell.arm.home is None
-                else list(scene.workcell.arm.home),
+                "home": None if scene.workcell.arm.home is None else list(scene.workcell.arm.home),
             },
         },
     }
@@ -157,6 +155,10 @@ def plan(
     progress: ProgressCallback | None = None,
     hand: Hand | str | None = None,
     max_candidates: int = DEFAULT_MAX_CANDIDATES,
+    reach: bool = False,
+    reach_top: int | None = 10,
+    reach_time: float = 1.0,
+    reach_seed: int = 1,
 ) -> PlanResult:
     """Plan grasps of ``scene`` (the paper's whole pipeline) with its hand or with ``hand``.
 
@@ -177,6 +179,9 @@ def plan(
         max_candidates: the most candidates the plan may test (default
             ``DEFAULT_MAX_CANDIDATES``, 10 000); a plan with more is refused before it starts
             with a ``SceneError`` that gives the estimated time and results size.
+        reach: then plan arm paths to the ``reach_top`` best grasps (None: all) with
+            ``primgrasp.reach.reach`` (OMPL; the ``reach`` extra), each OMPL query within
+            ``reach_time`` s, seeded with ``reach_seed``; the scene needs an arm.
 
     Returns:
         The ranked force-closure grasps, every candidate with its outcome, and a summary.
@@ -262,7 +267,16 @@ def plan(
         "torque_scale": torque_scale,
         "primgrasp_version": _core.__version__,
     }
-    return from_core(raw, {**scene_summary(scene, h), "quality": quality, "planner": planner})
+    result = from_core(raw, {**scene_summary(scene, h), "quality": quality, "planner": planner})
+    if reach:
+        from primgrasp.reach import ReachError
+        from primgrasp.reach import reach as plan_reach
+
+        try:
+            result = plan_reach(result, top=reach_top, time=reach_time, seed=reach_seed)
+        except ReachError as e:
+            raise SceneError(f"{scene.source}: {e}") from e
+    return result
 
 
 def _warn_preshape_fallbacks(hand: Hand, candidates: list[dict[str, Any]]) -> None:

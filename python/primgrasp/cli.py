@@ -28,6 +28,7 @@ from primgrasp.cli_batch import batch as batch_command
 from primgrasp.cli_batch import dataset as dataset_command
 from primgrasp.cli_hand import hand as hand_command
 from primgrasp.cli_primitives import primitives as primitives_command
+from primgrasp.cli_reach import export_trajectory, reach_command, reach_table
 from primgrasp.cli_validate import RANK_BY, export_mjcf, rank_by_held, run_validation
 from primgrasp.cli_validate import validate_command as validate_command
 from primgrasp.cli_view import gws, report, view, view_plan_result
@@ -250,6 +251,10 @@ def plan(
     rank_by: Annotated[
         str, typer.Option(help=f"Ranking: {', '.join(RANK_BY)} (held needs --validate).")
     ] = "quality",
+    reach: Annotated[
+        bool, typer.Option("--reach", help="Then plan arm paths (OMPL) to the --top grasps.")
+    ] = False,
+    reach_time: Annotated[float, typer.Option(help="With --reach: s per OMPL query.")] = 1.0,
 ) -> None:
     """Plan grasps of an object: generate candidates, test each, rank by epsilon quality."""
     if rank_by not in RANK_BY:
@@ -306,6 +311,14 @@ def plan(
             )
         except (SceneError, ValueError) as e:
             raise _fail(str(e)) from e
+    if reach:
+        from primgrasp.reach import ReachError
+        from primgrasp.reach import reach as plan_reach
+
+        try:
+            result = plan_reach(result, top=top, time=reach_time)
+        except ReachError as e:
+            raise _fail(str(e)) from e
     if validate:
         result = run_validation(result, top=top, protocol=protocol, workers=threads, quiet=quiet)
         if rank_by == "held":
@@ -314,6 +327,8 @@ def plan(
     console.print(outcomes_table(result))
     if top:
         console.print(grasps_table(result, top))
+    if reach:
+        console.print(reach_table(result, top))
     if out is not None:
         try:
             result.save(out)
@@ -397,6 +412,8 @@ app.command(name="batch", cls=_OptionalRay)(batch_command)
 app.command(name="dataset")(dataset_command)
 app.command(name="validate")(validate_command)
 app.command(name="export-mjcf")(export_mjcf)
+app.command(name="reach")(reach_command)
+app.command(name="export-trajectory")(export_trajectory)
 
 
 if __name__ == "__main__":

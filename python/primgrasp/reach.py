@@ -34,6 +34,7 @@ settings give the same path, bit for bit (as long as each query finishes within 
 
 from __future__ import annotations
 
+import itertools
 import math
 import statistics
 import time
@@ -103,14 +104,20 @@ class ReachSettings:
     def check(self, dof: int) -> None:
         """Raise ReachError naming the setting that is out of range."""
         if self.planner not in PLANNERS:
-            raise ReachError(f"planner: expected one of {', '.join(PLANNERS)}, got {self.planner!r}")
+            raise ReachError(
+                f"planner: expected one of {', '.join(PLANNERS)}, got {self.planner!r}"
+            )
         for name in ("time", "joint_step", "palm_step", "line_step"):
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
                 raise ReachError(f"{name}: must be a finite number > 0, got {v!r}")
         if not (math.isfinite(self.lift) and self.lift >= 0):
             raise ReachError(f"lift: must be a finite number >= 0 (m), got {self.lift!r}")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not 0 < self.seed < 2**32:
+        if (
+            isinstance(self.seed, bool)
+            or not isinstance(self.seed, int)
+            or not 0 < self.seed < 2**32
+        ):
             raise ReachError(f"seed: expected an integer 1 to 2**32 - 1, got {self.seed!r}")
         if self.home is not None and (
             len(self.home) != dof or not all(math.isfinite(x) for x in self.home)
@@ -279,11 +286,16 @@ def _timed(phases: list[tuple[str, np.ndarray, bool]]) -> dict[str, Any]:
             ts, vs = _line_timing(qs, vmax, amax, jmax)
         else:
             ts = np.concatenate(
-                [[0.0], np.cumsum([_segment_time(a, b, vmax, amax, jmax) for a, b in zip(qs[:-1], qs[1:])])]
+                [
+                    [0.0],
+                    np.cumsum(
+                        [_segment_time(a, b, vmax, amax, jmax) for a, b in itertools.pairwise(qs)]
+                    ),
+                ]
             )
             vs = np.zeros_like(qs)
         skip = 1 if path else 0  # the joint waypoint between two phases is listed once
-        for q, t, v in zip(qs[skip:], ts[skip:], vs[skip:]):
+        for q, t, v in zip(qs[skip:], ts[skip:], vs[skip:], strict=False):
             path.append(q)
             times.append(t0 + float(t))
             vels.append(v)
@@ -330,22 +342,35 @@ def reach_grasp(
     if not checker.valid(free, home[None, :])[0]:
         return fail("home: the arm is in collision at home")
     # The start: the collision-free IK solution nearest home.
-    q_start = checker.configuration(free, list(cand.start_position), list(grasp.wxyz), home.tolist())
+    q_start = checker.configuration(
+        free, list(cand.start_position), list(grasp.wxyz), home.tolist()
+    )
     if q_start is None:
         return fail("start: no collision-free arm configuration with the hand at the start")
     q_start = np.array(q_start)
     approach = checker.line(q_start.tolist(), list(grasp.position), list(grasp.wxyz), s.line_step)
-    if approach is None or checker.first_invalid(free, approach, s.joint_step, s.palm_step) is not None:
+    if (
+        approach is None
+        or checker.first_invalid(free, approach, s.joint_step, s.palm_step) is not None
+    ):
         return fail("approach: the straight approach leaves the arm's reach or collides")
     q_grasp = approach[-1]
     lifting = checker.carry_load(
-        cand.preshape, grasp.joints, list(grasp.position), list(grasp.wxyz), lifting=q_grasp.tolist()
+        cand.preshape,
+        grasp.joints,
+        list(grasp.position),
+        list(grasp.wxyz),
+        lifting=q_grasp.tolist(),
     )
     carry = checker.carry_load(cand.preshape, grasp.joints, list(grasp.position), list(grasp.wxyz))
     # The lift: the palm straight up along world +z, object held.
     palm_w = checker.palm_poses(q_grasp[None, :], world=True)[0]
     up = _to_object(checker, q_grasp, palm_w[:3] + np.array([0.0, 0.0, s.lift]))
-    lift = checker.line(q_grasp.tolist(), up, list(grasp.wxyz), s.line_step) if s.lift > 0 else q_grasp[None, :]
+    lift = (
+        checker.line(q_grasp.tolist(), up, list(grasp.wxyz), s.line_step)
+        if s.lift > 0
+        else q_grasp[None, :]
+    )
     if lift is None or checker.first_invalid(lifting, lift, s.joint_step, s.palm_step) is not None:
         return fail("lift: the straight lift leaves the arm's reach or collides")
     if not checker.valid(carry, lift[-1:])[0]:
@@ -422,8 +447,52 @@ def reach(
         "tried": len(recs),
         "found": len(found),
         "no_path": len(recs) - len(found),
-        "median_planning_time": statistics.median(r["planning_time"] for r in recs) if recs else None,
+        "median_planning_time": statistics.median(r["planning_time"] for r in recs)
+        if recs
+        else None,
         "median_length": statistics.median(r["length"] for r in found) if found else None,
         "seconds": time.perf_counter() - t,
     }
     return replace(result, grasps=tuple(grasps), reach=summary)
+
+
+#: Joint names of the built-in arms, as a trajectory lists them.
+JOINT_NAMES: dict[str, tuple[str, ...]] = {"puma560": tuple(f"joint{i}" for i in range(1, 7))}
+
+
+def joint_trajectory(result: PlanResult, rank: int = 1) -> dict[str, Any]:
+    """The reach path of the grasp ranked ``rank`` (1: the best) in the layout of ROS's
+    ``trajectory_msgs/JointTrajectory``: ``joint_names`` and ``points``, each with
+    ``positions`` (rad), ``velocities`` (rad/s), ``accelerations`` (empty) and
+    ``time_from_start`` ({``sec``, ``nanosec``}). Raises ReachError when that grasp has no path."""
+    if not 1 <= rank <= len(result.grasps):
+        raise ReachError(f"rank: expected 1 to {len(result.grasps)}, got {rank}")
+    g = result.grasps[rank - 1]
+    rec = g.reach
+    if rec is None or not rec.get("found"):
+        why = "was not reach-planned" if rec is None else f"has no path ({rec.get('reason')})"
+        raise ReachError(f"grasp ranked {rank} {why}: run primgrasp reach first")
+    arm = ((result.scene.get("workcell") or {}).get("arm") or {}).get("name", "puma560")
+    names = JOINT_NAMES.get(str(arm), tuple(f"joint{i + 1}" for i in range(len(rec["path"][0]))))
+    points = []
+    for q, v, t in zip(rec["path"], rec["velocities"], rec["times"], strict=False):
+        sec = math.floor(t)
+        points.append(
+            {
+                "positions": [float(x) for x in q],
+                "velocities": [float(x) for x in v],
+                "accelerations": [],
+                "effort": [],
+                "time_from_start": {"sec": sec, "nanosec": round((t - sec) * 1e9)},
+            }
+        )
+    for p in points:  # (rounding up to a whole second)
+        ts = p["time_from_start"]
+        if ts["nanosec"] >= 1_000_000_000:
+            ts["sec"], ts["nanosec"] = ts["sec"] + 1, ts["nanosec"] - 1_000_000_000
+    return {
+        "header": {"frame_id": "world"},
+        "joint_names": list(names),
+        "points": points,
+        "primgrasp": {"candidate": g.candidate, "rank": rank, "phases": rec["phases"]},
+    }
