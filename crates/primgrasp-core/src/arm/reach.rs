@@ -252,9 +252,9 @@ impl ReachWorld {
         }
         for (link, pose) in movers {
             out.extend(hits(link, &pose));
-            for i in 0..near {
-                if overlap(link, &pose, &self.arm.links[i], &frames[i]) {
-                    out.push(format!("{} / {}", link.name, self.arm.links[i].name));
+            for (arm_link, frame) in self.arm.links.iter().zip(&frames).take(near) {
+                if overlap(link, &pose, arm_link, frame) {
+                    out.push(format!("{} / {}", link.name, arm_link.name));
                 }
             }
         }
