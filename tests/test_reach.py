@@ -245,3 +245,35 @@ def test_bad_settings_and_scenes_without_an_arm_are_refused() -> None:
         plan_reach(cell, top=1, time=0.0)
     with pytest.raises(ReachError, match="home"):
         plan_reach(cell, top=1, home=(0.0, 1.0))
+
+
+def test_viewer_frames_follow_the_path_and_carry_the_object_up(
+    planned: tuple[pg.PlanResult, object],
+) -> None:
+    from primgrasp.viewer.reach import reach_frames
+
+    result, _ = planned
+    g = _found(result)[0]
+    frames = reach_frames(result, g, fps=10.0)
+    assert frames and frames[0].time == 0.0
+    assert frames[-1].time == pytest.approx(g.reach["duration"])  # type: ignore[index]
+    assert np.allclose(frames[0].q, g.reach["path"][0])  # type: ignore[index]
+    assert frames[0].object == ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0))  # on the bench
+    lifted = [f for f in frames if f.phase == "lift"]
+    assert lifted and lifted[-1].object[0][2] > 0.5 * g.reach["lift"]  # type: ignore[index]
+    assert set(frames[0].hand) and set(frames[0].arm)
+
+
+def test_viewer_plays_the_reach_path(planned: tuple[pg.PlanResult, object]) -> None:
+    from primgrasp.viewer import GraspViewer
+
+    result, _ = planned
+    rank = next(i for i, g in enumerate(result.grasps) if g.reach and g.reach["found"])
+    with GraspViewer(result, port=0, wrench_space=False) as v:
+        v.select(rank)
+        assert v.reach_frames
+        last = len(v.reach_frames) - 1
+        v.show_reach_frame(last)
+        assert np.linalg.norm(v._object.position) > 0.05  # carried away from the bench
+        v.show_reach_frame(None)
+        assert np.allclose(v._object.position, 0.0)

@@ -174,7 +174,81 @@ class GraspViewer:
         t.start()
         return t
 
+    @property
+    def reach_frames(self) -> list[Any]:
+        """The selected grasp's reach path as frames (``primgrasp.viewer.reach.ReachFrame``);
+        empty when it has none."""
+        return self._reach_frames
+
+    def show_reach_frame(self, k: int | None) -> None:
+        """Put the arm, the hand and the object at frame ``k`` of :attr:`reach_frames`;
+        ``None`` puts them back at the planned grasp."""
+        with self._lock:
+            g = self.result.grasps[self._rank] if self._rank >= 0 else None
+            if k is None or not self._reach_frames or g is None:
+                if g is not None:  # back at the planned grasp
+                    for link, (pos, q) in model.grasp_link_poses(g, self.scene.hand).items():
+                        h = self._hand.get(link)
+                        if h is not None:
+                            h.position = tuple(float(x) for x in pos)
+                            h.wxyz = tuple(float(x) for x in q)
+                    self._draw_arm(g)
+                    for h in (self._object, *self._prims):
+                        h.position, h.wxyz = (0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0)
+                return
+            f = self._reach_frames[min(max(int(k), 0), len(self._reach_frames) - 1)]
+            for table, handles in ((f.arm, self._arm), (f.hand, self._hand)):
+                for name, (pos, q) in table.items():
+                    h = handles.get(name)
+                    if h is not None:
+                        h.position, h.wxyz = tuple(pos), tuple(q)
+            for h in (self._object, *self._prims):
+                h.position, h.wxyz = tuple(f.object[0]), tuple(f.object[1])
+            self._reach_md.content = f"{f.phase}, t = {f.time:.2f} s"
+
+    def play_reach(self, speed: float = 1.0) -> threading.Thread:
+        """Play the reach path (in a thread, at ``speed`` times real time), then put the arm,
+        hand and object back at the planned grasp."""
+        frames = list(self._reach_frames)
+
+        def run() -> None:
+            last = 0.0
+            for k, f in enumerate(frames):
+                time.sleep(max(0.0, (f.time - last) / speed))
+                last = f.time
+                self._reach_slider.value = k
+                self.show_reach_frame(k)
+            self.show_reach_frame(None)
+
+        t = threading.Thread(target=run, daemon=True)
+        t.start()
+        return t
+
+    def _reset_reach(self, g: Any) -> None:
+        from primgrasp.viewer.reach import reach_frames
+
+        try:
+            self._reach_frames = reach_frames(self.result, g)
+        except Exception as ex:  # a viewer draws what it can, and says why not
+            self._reach_frames = []
+            self._reach_md.content = f"Reach path not drawn: {ex}"
+            return
+        n = len(self._reach_frames)
+        self._reach_slider.max = max(n - 1, 1)
+        self._reach_slider.disabled = n == 0
+        self._reach_play.disabled = n == 0
+        r = g.reach
+        self._reach_md.content = (
+            f"{r['duration']:.1f} s, {len(r['path'])} waypoints, planned in"
+            f" {r['planning_time']:.2f} s"
+            if n
+            else "No reach path (`primgrasp reach`)."
+            if r is None
+            else f"no_path: {r.get('reason', '')}"
+        )
+
     def _reset_animation(self, g: Any) -> None:
+        self._reset_reach(g)
         self._frames = model.push_frames(g)
         n = len(self._frames)
         dirs = [d for d, _ in self._frames]
@@ -411,6 +485,22 @@ class GraspViewer:
                 "frame", min=0, max=1, step=1, initial_value=0, disabled=True
             )
             self._anim_play = gui.add_button("▶ play the six pushes", disabled=True)
+
+        self._reach_frames: list[Any] = []
+        with gui.add_folder("Reach path"):
+            self._reach_md = gui.add_markdown("")
+            self._reach_slider = gui.add_slider(
+                "frame ", min=0, max=1, step=1, initial_value=0, disabled=True
+            )
+            self._reach_play = gui.add_button("▶ play the reach path", disabled=True)
+
+        @self._reach_slider.on_update
+        def _(_: Any) -> None:
+            self.show_reach_frame(int(self._reach_slider.value))
+
+        @self._reach_play.on_click
+        def _(_: Any) -> None:
+            self.play_reach()
 
         @self._anim_slider.on_update
         def _(_: Any) -> None:
