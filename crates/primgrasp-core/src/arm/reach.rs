@@ -386,6 +386,73 @@ fn coarse_to_fine(k: usize) -> Vec<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::arm::puma560;
+    use crate::hand::barrett_bh8;
+    use crate::hand::Preshape;
+
+    /// A closed box mesh of half extents `h` centred at the origin.
+    fn cuboid(h: [f64; 3]) -> (Vec<Pt3>, Vec<[u32; 3]>) {
+        let v = (0..8).map(|i| Pt3::new(if i & 1 == 0 { -h[0] } else { h[0] }, if i & 2 == 0 { -h[1] } else { h[1] }, if i & 4 == 0 { -h[2] } else { h[2] })).collect();
+        let t = vec![[0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4], [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5]];
+        (v, t)
+    }
+
+    /// The Puma at the origin, a small box object 0.6 m out on a table whose top is 0.2 m below
+    /// the shoulder.
+    fn scene() -> ReachWorld {
+        let (tv, tt) = cuboid([0.3, 0.5, 0.02]);
+        let table = Obstacle::new("table", tv, tt, Pose::translation(0.65, 0.0, -0.22), "wood").unwrap();
+        let workcell = Workcell { object_pose: Pose::translation(0.6, 0.0, -0.17), obstacles: vec![table], arm: Some(puma560(Pose::identity())) };
+        let (ov, ot) = cuboid([0.03, 0.03, 0.03]);
+        ReachWorld::new(&workcell, barrett_bh8(), ov, ot).unwrap()
+    }
+
+    #[test]
+    fn a_raised_arm_is_free_and_one_through_the_table_is_not() {
+        let w = scene();
+        let free = w.free(w.hand.open_state(Preshape::Cylindrical).clone());
+        let up = [0.0, std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0];
+        assert!(w.valid(&free, &up), "{:?}", w.collisions(&free, &up));
+        // Shoulder at the home pose but the upper arm swung down through the table top.
+        let down = [0.0, -0.6, 0.0, 0.0, 0.0, 0.0];
+        assert!(!w.valid(&free, &down));
+        assert!(!w.collisions(&free, &down).is_empty());
+        // Outside the limits.
+        assert!(!w.valid(&free, &[4.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+    }
+
+    #[test]
+    fn a_motion_is_valid_only_when_every_state_on_it_is() {
+        let w = scene();
+        let free = w.free(w.hand.open_state(Preshape::Cylindrical).clone());
+        let up = [0.0, std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0];
+        let turned = [1.0, std::f64::consts::FRAC_PI_2, -std::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0];
+        assert!(w.motion_valid(&free, &up, &turned, 0.01, 0.001));
+        let down = [0.0, -0.6, 0.0, 0.0, 0.0, 0.0];
+        assert!(!w.motion_valid(&free, &up, &down, 0.01, 0.001));
+        let states = w.interpolate(&up, &down, 0.01, 0.001);
+        assert_eq!(states.len(), w.segments(&up, &down, 0.01, 0.001) + 1);
+        for pair in states.windows(2) {
+            let step = (w.palm(&pair[1]).translation.vector - w.palm(&pair[0]).translation.vector).norm();
+            assert!(step <= 0.001 + 1e-12, "palm step {step}");
+            assert!(pair[0].iter().zip(&pair[1]).all(|(a, b)| (a - b).abs() <= 0.01 + 1e-12));
+        }
+    }
+
+    #[test]
+    fn a_straight_line_keeps_the_palm_on_it() {
+        let w = scene();
+        let q0 = [0.0, 2.356, -3.1416, 0.0, -0.785, 0.0];
+        let start = w.palm(&q0);
+        let to = Pose::from_parts((start.translation.vector + crate::math::Vec3::new(0.0, 0.0, 0.1)).into(), start.rotation);
+        let line = w.line(&q0, &to, 0.001).expect("a 10 cm lift is within reach");
+        assert_eq!(line.len(), 101);
+        for q in &line {
+            let p = w.palm(q).translation.vector - start.translation.vector;
+            assert!(p.x.abs() < 1e-9 && p.y.abs() < 1e-9, "{p:?}");
+        }
+        assert!((w.palm(line.last().unwrap()).translation.vector - to.translation.vector).norm() < 1e-9);
+    }
 
     #[test]
     fn coarse_to_fine_lists_every_state_once() {
