@@ -442,7 +442,8 @@ mod tests {
     #[test]
     fn a_straight_line_keeps_the_palm_on_it() {
         let w = scene();
-        let q0 = [0.0, 2.356, -3.1416, 0.0, -0.785, 0.0];
+        use std::f64::consts::{FRAC_PI_4, PI};
+        let q0 = [0.0, 3.0 * FRAC_PI_4, -PI, 0.0, -FRAC_PI_4, 0.0];
         let start = w.palm(&q0);
         let to = Pose::from_parts((start.translation.vector + crate::math::Vec3::new(0.0, 0.0, 0.1)).into(), start.rotation);
         let line = w.line(&q0, &to, 0.001).expect("a 10 cm lift is within reach");
