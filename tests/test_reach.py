@@ -277,3 +277,24 @@ def test_viewer_plays_the_reach_path(planned: tuple[pg.PlanResult, object]) -> N
         assert np.linalg.norm(v._object.position) > 0.05  # carried away from the bench
         v.show_reach_frame(None)
         assert np.allclose(v._object.position, 0.0)
+
+
+def test_scene_key_arm_home_is_read_checked_and_recorded() -> None:
+    doc = {
+        "object": {"example": "mug"},
+        "arm": {"name": "puma560", "home": [0.0, 2.0, -3.0, 0.0, -0.5, 0.0]},
+    }
+    scene = pg.scene_from_dict(doc)
+    assert scene.workcell.arm is not None
+    assert scene.workcell.arm.home == (0.0, 2.0, -3.0, 0.0, -0.5, 0.0)
+    assert pg.api.scene_summary(scene)["workcell"]["arm"]["home"] == [
+        0.0,
+        2.0,
+        -3.0,
+        0.0,
+        -0.5,
+        0.0,
+    ]
+    doc["arm"]["home"] = [0.0, 1.0]
+    with pytest.raises(pg.SceneError, match=r"arm\.home"):
+        pg.scene_from_dict(doc)
