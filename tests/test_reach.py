@@ -298,3 +298,18 @@ def test_scene_key_arm_home_is_read_checked_and_recorded() -> None:
     doc["arm"]["home"] = [0.0, 1.0]
     with pytest.raises(pg.SceneError, match=r"arm\.home"):
         pg.scene_from_dict(doc)
+
+
+def test_report_shows_a_strip_of_frames_of_the_reach_path(
+    planned: tuple[pg.PlanResult, object], tmp_path: Path
+) -> None:
+    from PIL import Image
+
+    from primgrasp.report import build_report
+
+    result, _ = planned
+    files = build_report(result, tmp_path / "report", top=1, viewer_grasps=1)
+    assert "reach" in files.plots
+    img = Image.open(files.plots["reach"])
+    assert img.size == (6 * 320, 240)
+    assert "Reach path" in files.index.read_text()

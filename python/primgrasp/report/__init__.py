@@ -42,7 +42,8 @@ GWS_SIZE: tuple[int, int] = (1000, 500)
 @dataclass(frozen=True)
 class ReportFiles:
     """Paths of a written report: ``index`` (the HTML page), ``grasp_images`` (best first) and
-    ``plots`` (name -> path: candidates, outcomes, quality and, with a grasp, gws)."""
+    ``plots`` (name -> path: candidates, outcomes, quality and, with a grasp, gws; with a
+    reach path, reach)."""
 
     index: Path
     grasp_images: list[Path] = field(default_factory=list)
@@ -219,6 +220,21 @@ def build_report(
         ("Plots", f'<div class="figs">{plot_figs["outcomes"]}{plot_figs["quality"]}</div>'),
         ("Grasp wrench space", gws_html + plot_figs.get("gws", "")),
     ]
+    # The reach path of the best grasp that has one (primgrasp.reach), as a strip of frames.
+    reached = next((i for i, g in enumerate(result.grasps) if g.reach and g.reach["found"]), None)
+    if reached is not None:
+        strip = figures.reach_strip(result, scene, reached)
+        if strip is not None:
+            p = out / "reach.png"
+            p.write_bytes(strip)
+            files.plots["reach"] = p
+            r = result.grasps[reached].reach or {}
+            caption = (
+                f"{model.grasp_label(result, reached)}: from home to the start, the approach,"
+                f" the lift and back home, {r.get('duration', 0.0):.1f} s"
+                f" ({r.get('planner')}, seed {r.get('seed')})."
+            )
+            sections.append(("Reach path", fig(strip, caption, "reach.png")))
 
     # The 3D view's data: static groups plus the best grasps, all in the object frame.
     n_view = min(viewer_grasps, len(result.grasps))

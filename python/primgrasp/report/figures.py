@@ -153,3 +153,48 @@ def quality_plot(result: PlanResult, top: int = 5) -> bytes:
     ax.set_ylabel(f"quality ({recorded_settings(result)[2]})")  # the measure the plan ranked by
     ax.set_title(f"Quality of the {len(q)} force-closure grasps (best {top} outlined)")
     return _png(fig)
+
+
+def reach_strip(
+    result: PlanResult,
+    scene: model.SceneModel,
+    rank: int,
+    frames: int = 6,
+    size: tuple[int, int] = (320, 240),
+) -> bytes | None:
+    """PNG of the ranked grasp's reach path (primgrasp.reach) as a strip of ``frames`` images
+    side by side (each ``size`` pixels), evenly spaced in time from home to home: the arm, the
+    hand and the object (carried from the lift on) among the obstacles, seen from one fixed
+    camera. None when the grasp has no path."""
+    from primgrasp.viewer.reach import reach_frames
+
+    g = result.grasps[rank]
+    if g.reach is None or not g.reach.get("found"):
+        return None
+    every = reach_frames(result, g, fps=20.0)
+    picks = [every[round(i * (len(every) - 1) / max(frames - 1, 1))] for i in range(frames)]
+    arm_meshes = {name: (v, f) for name, v, f, _p, _q in model.arm_links(result, g)}
+    hand_meshes = model.hand_link_meshes(scene.hand)
+
+    def parts_of(fr: object) -> list[model.Part]:
+        out = [*scene.obstacles]
+        op, oq = fr.object  # type: ignore[attr-defined]
+        ob = scene.object
+        out.append(replace(ob, vertices=model.transform(ob.vertices, op, oq)))
+        for table, meshes, group, color in (
+            (fr.arm, arm_meshes, "arm", model.OBSTACLE_COLORS["arm"]),  # type: ignore[attr-defined]
+            (fr.hand, hand_meshes, "hand", model.HAND_COLOR),  # type: ignore[attr-defined]
+        ):
+            for name, (p, q) in table.items():
+                if name in meshes:
+                    v, f = meshes[name]
+                    out.append(
+                        model.Part(f"{group}/{name}", group, model.transform(v, p, q), f, color)
+                    )
+        return out
+
+    all_parts = [parts_of(fr) for fr in picks]
+    pts = np.vstack([p.vertices for ps in all_parts for p in ps if p.group != "obstacle"])
+    cam = raster.fit_camera(pts, (1.0, -1.6, 0.7), width=size[0], height=size[1])
+    images = [raster.render(ps, cam) for ps in all_parts]
+    return raster.png_bytes(np.concatenate(images, axis=1))
