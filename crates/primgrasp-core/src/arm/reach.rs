@@ -50,8 +50,10 @@ pub struct Load {
     pub hand: HandState,
     /// The object's pose in the palm frame, when carried.
     pub carried: Option<Pose>,
-    /// The bodies checked (object frame), each with its bounding box.
+    /// The bodies the arm links are checked against (object frame), each with its bounding box.
     bodies: Vec<(Body, Aabb)>,
+    /// The bodies the hand and the carried object are checked against (during the lift, fewer).
+    held: Vec<(Body, Aabb)>,
 }
 
 /// Each piece's bounding sphere (centre in the link frame, radius): the broad phase.
@@ -142,27 +144,30 @@ impl ReachWorld {
     /// The load of the open (or any non-holding) hand at `hand`: checked against the object and
     /// every obstacle.
     pub fn free(&self, hand: HandState) -> Load {
-        Load { hand, carried: None, bodies: boxed(self.world.bodies.iter().cloned()) }
+        let bodies = boxed(self.world.bodies.iter().cloned());
+        Load { hand, carried: None, held: bodies.clone(), bodies }
     }
 
     /// The load of the hand at `hand` holding the object grasped with the palm at `grasp_palm`
     /// (object frame). With `lifting`, obstacles that the hand or the object touch at the grasp
-    /// configuration `at` are left out (the object leaves its support along the lift); otherwise
-    /// every obstacle is checked.
+    /// configuration `lifting` are left out of the hand's and the object's checks (the object
+    /// leaves its support along the lift; the arm links are still checked against them);
+    /// otherwise every obstacle is checked.
     pub fn carrying(&self, hand: HandState, grasp_palm: &Pose, lifting: Option<&[f64]>) -> Load {
         let carried = grasp_palm.inverse();
-        let mut bodies = boxed(self.world.bodies.iter().filter(|b| b.kind != BodyKind::Object).cloned());
+        let bodies = boxed(self.world.bodies.iter().filter(|b| b.kind != BodyKind::Object).cloned());
+        let mut held = bodies.clone();
         if let Some(at) = lifting {
             let palm = self.palm_in_object(at);
             let obj_pose = palm * carried;
             let links: Vec<_> = self.hand.link_poses(&hand);
-            bodies.retain(|b| {
+            held.retain(|b| {
                 let one = std::slice::from_ref(b);
                 let touches_hand = links.iter().any(|(id, local)| link_hits(self.hand.link(*id), &self.hand_spheres[id.0], &(palm * local), one));
                 !(touches_hand || link_hits(&self.object_hull, &self.hull_spheres, &obj_pose, one))
             });
         }
-        Load { hand, carried: Some(carried), bodies }
+        Load { hand, carried: Some(carried), bodies, held }
     }
 
     /// The palm pose at `q` in the world.
@@ -204,7 +209,7 @@ impl ReachWorld {
         for (id, local) in self.hand.link_poses(&load.hand) {
             let pose = palm * local;
             let (link, sph) = (self.hand.link(id), &self.hand_spheres[id.0]);
-            if link_hits(link, sph, &pose, &load.bodies) || (0..near).any(|i| links_overlap(link, sph, &pose, &self.arm.links[i], &self.arm_spheres[i], &frames[i])) {
+            if link_hits(link, sph, &pose, &load.held) || (0..near).any(|i| links_overlap(link, sph, &pose, &self.arm.links[i], &self.arm_spheres[i], &frames[i])) {
                 return false;
             }
         }
@@ -212,7 +217,7 @@ impl ReachWorld {
         if let Some(carried) = &load.carried {
             let pose = palm * carried;
             let (hull, sph) = (&self.object_hull, &self.hull_spheres);
-            if link_hits(hull, sph, &pose, &load.bodies) || (0..near).any(|i| links_overlap(hull, sph, &pose, &self.arm.links[i], &self.arm_spheres[i], &frames[i])) {
+            if link_hits(hull, sph, &pose, &load.held) || (0..near).any(|i| links_overlap(hull, sph, &pose, &self.arm.links[i], &self.arm_spheres[i], &frames[i])) {
                 return false;
             }
         }
@@ -229,15 +234,15 @@ impl ReachWorld {
             BodyKind::Object => "object".to_owned(),
             BodyKind::Obstacle(i) => format!("obstacle{i}"),
         };
-        let hits = |link: &Link, pose: &Pose| -> Vec<String> {
+        let hits = |link: &Link, pose: &Pose, bodies: &[(Body, Aabb)]| -> Vec<String> {
             let sph = spheres(link);
-            load.bodies.iter().filter(|b| link_hits(link, &sph, pose, std::slice::from_ref(*b))).map(|(b, _)| format!("{} / {}", link.name, body_name(b.kind))).collect()
+            bodies.iter().filter(|b| link_hits(link, &sph, pose, std::slice::from_ref(*b))).map(|(b, _)| format!("{} / {}", link.name, body_name(b.kind))).collect()
         };
         let overlap = |a: &Link, pa: &Pose, b: &Link, pb: &Pose| links_overlap(a, &spheres(a), pa, b, &spheres(b), pb);
         let frames: Vec<Pose> = self.arm.forward(q).iter().map(|f| self.to_obj * f).collect();
         let mut out = Vec::new();
         for (l, p) in self.arm.links.iter().zip(&frames) {
-            out.extend(hits(l, p));
+            out.extend(hits(l, p, &load.bodies));
         }
         for &(i, j) in &self.self_pairs {
             if overlap(&self.arm.links[i], &frames[i], &self.arm.links[j], &frames[j]) {
@@ -251,7 +256,7 @@ impl ReachWorld {
             movers.push((&self.object_hull, palm * c));
         }
         for (link, pose) in movers {
-            out.extend(hits(link, &pose));
+            out.extend(hits(link, &pose, &load.held));
             for (arm_link, frame) in self.arm.links.iter().zip(&frames).take(near) {
                 if overlap(link, &pose, arm_link, frame) {
                     out.push(format!("{} / {}", link.name, arm_link.name));
