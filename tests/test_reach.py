@@ -313,3 +313,12 @@ def test_report_shows_a_strip_of_frames_of_the_reach_path(
     img = Image.open(files.plots["reach"])
     assert img.size == (6 * 320, 240)
     assert "Reach path" in files.index.read_text()
+
+
+def test_any_ompl_planner_by_name() -> None:
+    result = pg.plan(pg.example_scene("phone-workcell"), threads=1)
+    a = plan_reach(result, top=1, planner="RRT").grasps[0].reach
+    b = plan_reach(result, top=1, planner="RRT").grasps[0].reach
+    assert a is not None and b is not None
+    assert a["planner"] == "RRT" and a["found"]
+    assert a["path"] == b["path"]
