@@ -19,6 +19,7 @@ from primgrasp.errors import (
     SceneError,
 )
 from primgrasp.hands import BUILTIN_HANDS, Hand, builtin_hand, load_hand
+from primgrasp.reach import ReachSettings, joint_trajectory, reach
 from primgrasp.results import (
     SCHEMA_VERSION,
     CandidateResult,
@@ -57,6 +58,7 @@ __all__ = [
     "PrimgraspError",
     "Primitive",
     "QualityError",
+    "ReachSettings",
     "ResultsError",
     "Sampling",
     "Scene",
@@ -68,12 +70,14 @@ __all__ = [
     "example_scene",
     "examples",
     "generate_candidates",
+    "joint_trajectory",
     "load_hand",
     "load_mesh",
     "load_results",
     "load_scene",
     "plan",
     "quality",
+    "reach",
     "scene_from_dict",
     "validate",
 ]

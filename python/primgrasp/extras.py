@@ -10,6 +10,7 @@ the rest sits behind extras, named in ``pyproject.toml``:
 - ``hands``: mujoco and yourdfpy (URDF and MJCF hands; MuJoCo also runs ``validate``, whose
   object pieces come from ``fitting``);
 - ``batch``: pyarrow (``primgrasp batch`` and ``dataset``, ``primgrasp.batch``);
+- ``reach``: ompl and ruckig (arm paths: ``plan --reach``, ``primgrasp reach``);
 - ``all``: every one of them.
 
 A missing one is a :class:`MissingExtraError`, one line naming the ``pip install`` command.
@@ -31,6 +32,8 @@ EXTRAS: dict[str, str] = {
     "mujoco": "hands",
     "yourdfpy": "hands",
     "pyarrow": "batch",
+    "ompl": "reach",
+    "ruckig": "reach",
 }
 
 

@@ -226,7 +226,7 @@ def piece_mesh(piece: Mapping[str, Any], sections: int = 20) -> trimesh.Trimesh:
         raise ValueError(
             f"hand piece type: expected box, sphere, capsule, cylinder or convex, got {t!r}"
         )
-    pos, q = _pose(piece.get("pose"))
+    pos, q = record_pose(piece.get("pose"))
     return trimesh.Trimesh(transform(m.vertices, pos, q), m.faces, process=False)
 
 
@@ -409,7 +409,7 @@ def link_parts(
     for link, pose in poses.items():
         if link not in hand.links:
             continue
-        pos, q = _pose(pose) if isinstance(pose, Mapping) else pose
+        pos, q = record_pose(pose) if isinstance(pose, Mapping) else pose
         v, f = hand.links[link]
         parts.append(Part(f"{prefix}/{link}", "hand", transform(v, pos, q), f, color))
     return parts
@@ -571,7 +571,8 @@ def candidate_parts(
     return parts
 
 
-def _pose(d: Any) -> tuple[np.ndarray, np.ndarray]:
+def record_pose(d: Any) -> tuple[np.ndarray, np.ndarray]:
+    """A results record's ``{position, wxyz}`` (the origin and identity where absent) as arrays."""
     d = d if isinstance(d, Mapping) else {}
     return (
         np.asarray(d.get("position", (0.0, 0.0, 0.0)), dtype=np.float64),
@@ -592,7 +593,8 @@ def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     )
 
 
-def _workcell(result: PlanResult) -> Mapping[str, Any]:
+def workcell_record(result: PlanResult) -> Mapping[str, Any]:
+    """The results' ``scene.workcell`` record (empty when the plan had none)."""
     w = result.scene.get("workcell")
     return w if isinstance(w, Mapping) else {}
 
@@ -602,7 +604,7 @@ def world_to_object(
 ) -> tuple[np.ndarray, np.ndarray]:
     """A world pose (position (3,) m, wxyz) in the object frame, through the inverse of the
     workcell's object pose (identity without a workcell)."""
-    p_o, q_o = _pose(_workcell(result).get("object_pose"))
+    p_o, q_o = record_pose(workcell_record(result).get("object_pose"))
     q_inv = np.array([q_o[0], -q_o[1], -q_o[2], -q_o[3]]) / np.dot(q_o, q_o)
     p = quat_matrix(q_o).T @ (np.asarray(position, dtype=np.float64) - p_o)
     return p, _qmul(q_inv, np.asarray(wxyz, dtype=np.float64))
@@ -611,7 +613,7 @@ def world_to_object(
 def obstacle_parts(result: PlanResult, results_path: str | Path | None = None) -> list[Part]:
     """The workcell's obstacles and table in the object frame (none without a workcell)."""
     base = Path(results_path).resolve().parent if results_path else None
-    raw = _workcell(result).get("obstacles") or []
+    raw = workcell_record(result).get("obstacles") or []
     parts: list[Part] = []
     for i, e in enumerate(raw if isinstance(raw, Sequence) else []):
         if not isinstance(e, Mapping):
@@ -629,7 +631,7 @@ def obstacle_parts(result: PlanResult, results_path: str | Path | None = None) -
             else:
                 m = primitive_mesh({**e, "pose": None})
                 v, f = np.asarray(m.vertices), np.asarray(m.faces, dtype=np.int64)
-            pos, q = world_to_object(result, *_pose(e.get("pose")))
+            pos, q = world_to_object(result, *record_pose(e.get("pose")))
             v = transform(v, pos, q)
         except Exception as ex:  # a later schema may add forms this version cannot read
             warnings.warn(f"scene.workcell.obstacles[{i}] ({name}): not drawn: {ex}", stacklevel=2)
@@ -652,13 +654,13 @@ def arm_links(
 ) -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
     """The arm's links at a grasp, in the object frame: (name, vertices (n, 3) m and faces in
     the link frame, position (3,), wxyz (4,)). Empty without an arm or arm joints."""
-    arm = _workcell(result).get("arm")
+    arm = workcell_record(result).get("arm")
     q = None if grasp is None else grasp.arm_joints
     if not isinstance(arm, Mapping) or q is None:
         return []
     from primgrasp import _core
 
-    bp, bq = _pose(arm.get("base"))
+    bp, bq = record_pose(arm.get("base"))
     try:
         links = _core.arm_links(str(arm.get("name", BUILTIN_ARMS[0])), list(bp), list(bq), list(q))
     except Exception as ex:  # an arm this version does not know
