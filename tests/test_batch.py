@@ -134,7 +134,6 @@ def test_local_batch_rows(local_dataset: Path, batch_inputs: list[str]) -> None:
 
 
 def test_pandas_load(local_dataset: Path) -> None:
-    pytest.importorskip("pandas")
     d = pg.dataset.load(local_dataset, pandas=True)
     assert len(d.objects) == BATCH_OBJECTS + 1 and len(d.grasps) > 0
 

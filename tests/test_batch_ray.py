@@ -7,11 +7,10 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+import ray  # a test dependency (the ray extra, in test): missing, these tests fail
 
 import primgrasp as pg
 from conftest import BATCH_OBJECTS, BATCH_SETTINGS, comparable
-
-ray = pytest.importorskip("ray")
 
 
 @pytest.fixture(scope="module")

@@ -10,14 +10,14 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+
+# OMPL and ruckig are test dependencies (the reach extra, in test): missing, these tests fail.
+import ompl  # noqa: F401
 import pytest
+import ruckig  # noqa: F401
 from typer.testing import CliRunner
 
 import primgrasp as pg
-
-pytest.importorskip("ompl")
-pytest.importorskip("ruckig")
-
 from primgrasp.reach import ReachError, ReachSettings, checker_for
 from primgrasp.reach import reach as plan_reach
 from primgrasp.results import ResultsError, from_dict, load_results
