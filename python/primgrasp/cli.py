@@ -18,7 +18,6 @@ import typer
 from rich import box
 from rich.console import Console
 from rich.markup import escape
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from primgrasp.api import generate_candidates
@@ -27,7 +26,7 @@ from primgrasp.cli_batch import OptionalRayCommand
 from primgrasp.cli_batch import batch as batch_command
 from primgrasp.cli_batch import dataset as dataset_command
 from primgrasp.cli_hand import hand as hand_command
-from primgrasp.cli_options import ResultsFile, out_option
+from primgrasp.cli_options import ResultsFile, counting_bar, out_option
 from primgrasp.cli_primitives import primitives as primitives_command
 from primgrasp.cli_reach import export_trajectory, reach_command, reach_table
 from primgrasp.cli_validate import RANK_BY, export_mjcf, rank_by_held, run_validation
@@ -301,20 +300,7 @@ def plan(
             chosen = load_hand(hand, hand_profile)
         except HandError as e:
             raise _fail(str(e)) from e
-    with Progress(
-        TextColumn("[bold]testing grasps"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        console=err,
-        disable=quiet,
-        transient=True,
-    ) as bar:
-        task = bar.add_task("plan", total=None)
-
-        def progress(done: int, total: int) -> None:
-            bar.update(task, completed=done, total=total)
-
+    with counting_bar("testing grasps", err, quiet) as progress:
         try:
             result = run_plan(
                 scene,

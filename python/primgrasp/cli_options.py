@@ -7,12 +7,16 @@ help text below.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated
 
 import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-__all__ = ["RESULTS_FILE_HELP", "ResultsFile", "out_option"]
+__all__ = ["RESULTS_FILE_HELP", "ResultsFile", "counting_bar", "out_option"]
 
 #: The help text of every command's results-file argument.
 RESULTS_FILE_HELP = "Results JSON file (written by primgrasp plan -o)."
@@ -24,3 +28,24 @@ ResultsFile = Annotated[Path, typer.Argument(help=RESULTS_FILE_HELP, show_defaul
 def out_option(help: str, **kwargs: object) -> typer.models.OptionInfo:
     """The ``-o/--out`` option with its command's ``help``."""
     return typer.Option("-o", "--out", help=help, **kwargs)  # type: ignore[arg-type]
+
+
+@contextmanager
+def counting_bar(label: str, console: Console, quiet: bool) -> Iterator[Callable[[int, int], None]]:
+    """A transient progress bar on ``console`` (off when ``quiet``) labelled ``label``; yields the
+    ``progress(done, total)`` callback that the planner and the validator call."""
+    with Progress(
+        TextColumn(f"[bold]{label}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+        disable=quiet,
+        transient=True,
+    ) as bar:
+        task = bar.add_task(label, total=None)
+
+        def progress(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=total)
+
+        yield progress

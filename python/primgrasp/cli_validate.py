@@ -13,8 +13,8 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+from primgrasp.cli_options import counting_bar
 from primgrasp.results import PlanResult, ResultsError, load_results, write_json_atomic
 from primgrasp.validate.protocol import PROTOCOLS
 
@@ -60,20 +60,7 @@ def run_validation(
         raise _fail(f"--top: must be >= 0, got {top}")
     if workers < 0:
         raise _fail(f"--workers: must be >= 0, got {workers}")
-    with Progress(
-        TextColumn("[bold]validating grasps"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        console=err,
-        disable=quiet,
-        transient=True,
-    ) as bar:
-        task = bar.add_task("validate", total=None)
-
-        def progress(done: int, total: int) -> None:
-            bar.update(task, completed=done, total=total)
-
+    with counting_bar("validating grasps", err, quiet) as progress:
         try:
             return validate(
                 result,
