@@ -18,7 +18,6 @@ import re
 from pathlib import Path
 from typing import Annotated, Any
 
-import click
 import typer
 from rich.console import Console
 from rich.markup import escape
@@ -42,7 +41,7 @@ class OptionalRayCommand(TyperCommand):
     """``--ray`` with an optional value: a bare ``--ray`` (before another option, an input or
     the end) means a local instance."""
 
-    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+    def parse_args(self, ctx: typer.Context, args: list[str]) -> list[str]:
         out: list[str] = []
         for i, a in enumerate(args):
             nxt = args[i + 1] if i + 1 < len(args) else None
