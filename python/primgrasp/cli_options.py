@@ -10,13 +10,13 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-__all__ = ["RESULTS_FILE_HELP", "ResultsFile", "counting_bar", "out_option"]
+__all__ = ["RESULTS_FILE_HELP", "ResultsFile", "counting_bar", "fail", "out_option", "save_results"]
 
 #: The help text of every command's results-file argument.
 RESULTS_FILE_HELP = "Results JSON file (written by primgrasp plan -o)."
@@ -49,3 +49,22 @@ def counting_bar(label: str, console: Console, quiet: bool) -> Iterator[Callable
             bar.update(task, completed=done, total=total)
 
         yield progress
+
+
+def fail(msg: str) -> typer.Exit:
+    """Print ``msg`` as a one-line error on stderr; the ``typer.Exit`` (code 2) to raise."""
+    from rich.markup import escape
+
+    Console(stderr=True).print(
+        f"[bold red]error:[/] {escape(msg)}", highlight=False, soft_wrap=True
+    )
+    return typer.Exit(code=2)
+
+
+def save_results(result: Any, target: Path) -> None:
+    """Write ``result`` (a PlanResult) to ``target`` atomically, or exit with a one-line error
+    naming the file when it cannot be written."""
+    try:
+        result.save(target)
+    except OSError as e:
+        raise fail(f"{target}: cannot write results: {e.strerror}") from e

@@ -10,6 +10,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from primgrasp.cli_options import save_results
 from primgrasp.reach import PLANNERS, ReachError, joint_trajectory
 from primgrasp.results import ResultsError, load_results, write_json_atomic
 
@@ -76,10 +77,7 @@ def reach_command(
     s = res.reach or {}
     console.print(f"paths: {s.get('found')}/{s.get('tried')} (no_path {s.get('no_path')})")
     target = out or results
-    try:
-        res.save(target)
-    except OSError as e:
-        raise _fail(f"{target}: cannot write results: {e.strerror}") from e
+    save_results(res, target)
     console.print(f"results written to {target}")
 
 

@@ -14,7 +14,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
-from primgrasp.cli_options import counting_bar
+from primgrasp.cli_options import counting_bar, save_results
 from primgrasp.results import PlanResult, ResultsError, load_results, write_json_atomic
 from primgrasp.validate.protocol import PROTOCOLS
 
@@ -112,10 +112,7 @@ def validate_command(
     if list_top:
         console.print(grasps_table(result, list_top))
     target = out or results_file
-    try:
-        result.save(target)
-    except OSError as e:
-        raise _fail(f"{target}: cannot write results: {e.strerror}") from e
+    save_results(result, target)
     console.print(f"validated results written to {target}")
 
 

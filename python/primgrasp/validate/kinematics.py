@@ -118,6 +118,27 @@ def _motion(j: Any, q: float) -> np.ndarray:
     return m
 
 
+def _joint(j: Any, t: np.ndarray, axis: np.ndarray, anchor: np.ndarray, ref: float) -> Joint:
+    """A :class:`Joint` from a row of the hand's joint table, its frame ``t`` in the parent link
+    at ``ref`` and its motion's ``axis`` and ``anchor`` (child frame)."""
+    return Joint(
+        name=j["name"],
+        kind=j["type"],
+        parent=j["parent"],
+        child=j["child"],
+        position=tuple(float(x) for x in t[:3, 3]),  # type: ignore[arg-type]
+        wxyz=tuple(float(x) for x in matrix_to_wxyz(t[:3, :3])),  # type: ignore[arg-type]
+        axis=tuple(float(x) for x in axis),  # type: ignore[arg-type]
+        anchor=tuple(float(x) for x in anchor),  # type: ignore[arg-type]
+        ref=ref,
+        lower=float(j["lower"]),
+        upper=float(j["upper"]),
+        dof=str(j["dof"]),
+        scale=float(j["scale"]),
+        offset=float(j["offset"]),
+    )
+
+
 def exact_tree(hand: Any, table: Any) -> Tree:
     """The tree from a joint table with frames (``origin``, ``axis`` or ``dh``)."""
     joints = []
@@ -132,24 +153,7 @@ def exact_tree(hand: Any, table: Any) -> Tree:
         line = np.asarray([0.0, 0.0, 1.0] if "dh" in j else j.get("axis", [0.0, 0.0, 1.0]))
         axis = m[:3, :3].T @ line if moving else np.zeros(3)
         anchor = -m[:3, :3].T @ m[:3, 3] if j["type"] == "revolute" else np.zeros(3)
-        joints.append(
-            Joint(
-                name=j["name"],
-                kind=j["type"],
-                parent=j["parent"],
-                child=j["child"],
-                position=tuple(float(x) for x in t[:3, 3]),  # type: ignore[arg-type]
-                wxyz=tuple(float(x) for x in matrix_to_wxyz(t[:3, :3])),  # type: ignore[arg-type]
-                axis=tuple(float(x) for x in axis),  # type: ignore[arg-type]
-                anchor=tuple(float(x) for x in anchor),  # type: ignore[arg-type]
-                ref=ref,
-                lower=float(j["lower"]),
-                upper=float(j["upper"]),
-                dof=str(j["dof"]),
-                scale=float(j["scale"]),
-                offset=float(j["offset"]),
-            )
-        )
+        joints.append(_joint(j, t, axis, anchor, ref))
     closing = {str(d): float(np.sign(s)) for d, s in hand.core.close_speeds}
     links = tuple(hand.link_names)
     return Tree(links[0], links, tuple(joints), closing)
@@ -175,24 +179,7 @@ def probed_tree(hand: Any) -> Tree:
                 anchor = np.linalg.lstsq(np.eye(3) - step[:3, :3], step[:3, 3], rcond=None)[0]
             else:
                 axis = step[:3, 3] / np.linalg.norm(step[:3, 3])
-        joints.append(
-            Joint(
-                name=j["name"],
-                kind=j["type"],
-                parent=j["parent"],
-                child=j["child"],
-                position=tuple(float(x) for x in t[:3, 3]),  # type: ignore[arg-type]
-                wxyz=tuple(float(x) for x in matrix_to_wxyz(t[:3, :3])),  # type: ignore[arg-type]
-                axis=tuple(float(x) for x in axis),  # type: ignore[arg-type]
-                anchor=tuple(float(x) for x in anchor),  # type: ignore[arg-type]
-                ref=ref.get(j["name"], 0.0),
-                lower=float(j["lower"]),
-                upper=float(j["upper"]),
-                dof=str(j["dof"]),
-                scale=float(j["scale"]),
-                offset=float(j["offset"]),
-            )
-        )
+        joints.append(_joint(j, t, axis, anchor, ref.get(j["name"], 0.0)))
     closing = {str(d): float(np.sign(s)) for d, s in hand.core.close_speeds}
     links = tuple(hand.link_names)
     return Tree(links[0], links, tuple(joints), closing)

@@ -135,23 +135,7 @@ impl HandModel {
         let mut poses: Vec<Option<Pose>> = vec![None; self.links.len()];
         poses[0] = self.root_in_palm;
         for (j, joint) in self.joints.iter().enumerate() {
-            // Identity parts are skipped, so that a chain composes exactly as written.
-            let frame = match (poses[joint.parent], joint.origin) {
-                (None, None) => None,
-                (Some(p), None) => Some(p),
-                (None, Some(o)) => Some(o),
-                (Some(p), Some(o)) => Some(p * o),
-            };
-            let m = match joint.motion {
-                crate::hand::joint::JointMotion::Fixed => None,
-                _ => Some(joint.motion_transform(state.q[j])),
-            };
-            poses[joint.child] = match (frame, m) {
-                (None, None) => None,
-                (Some(f), None) => Some(f),
-                (None, Some(m)) => Some(m),
-                (Some(f), Some(m)) => Some(f * m),
-            };
+            poses[joint.child] = child_pose(poses[joint.parent], joint, state.q[j]);
         }
         poses
     }
@@ -171,23 +155,7 @@ impl HandModel {
         }
         let mut pose = if l == 0 { self.root_in_palm } else { None };
         for &j in chain[..n].iter().rev() {
-            let joint = &self.joints[j];
-            let frame = match (pose, joint.origin) {
-                (None, None) => None,
-                (Some(p), None) => Some(p),
-                (None, Some(o)) => Some(o),
-                (Some(p), Some(o)) => Some(p * o),
-            };
-            let m = match joint.motion {
-                crate::hand::joint::JointMotion::Fixed => None,
-                _ => Some(joint.motion_transform(state.q[j])),
-            };
-            pose = match (frame, m) {
-                (None, None) => None,
-                (Some(f), None) => Some(f),
-                (None, Some(m)) => Some(m),
-                (Some(f), Some(m)) => Some(f * m),
-            };
+            pose = child_pose(pose, &self.joints[j], state.q[j]);
         }
         pose
     }
@@ -254,6 +222,28 @@ impl HandModel {
             || self.parent_joint[hi].is_some_and(|j| self.joints[j].parent == lo)
             || self.parent_joint[lo].is_some_and(|j| self.joints[j].parent == hi)
             || self.exclude.binary_search(&(lo, hi)).is_ok()
+    }
+}
+
+/// The pose of `joint`'s child (`None`: the identity) from its parent's, at joint value `q`:
+/// `parent * origin * motion(q)`. Identity parts are skipped, so that a chain composes exactly
+/// as written.
+fn child_pose(parent: Option<Pose>, joint: &crate::hand::joint::Joint, q: f64) -> Option<Pose> {
+    let frame = match (parent, joint.origin) {
+        (None, None) => None,
+        (Some(p), None) => Some(p),
+        (None, Some(o)) => Some(o),
+        (Some(p), Some(o)) => Some(p * o),
+    };
+    let m = match joint.motion {
+        crate::hand::joint::JointMotion::Fixed => None,
+        _ => Some(joint.motion_transform(q)),
+    };
+    match (frame, m) {
+        (None, None) => None,
+        (Some(f), None) => Some(f),
+        (None, Some(m)) => Some(m),
+        (Some(f), Some(m)) => Some(f * m),
     }
 }
 
