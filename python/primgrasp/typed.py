@@ -35,6 +35,8 @@ PRESHAPES: tuple[str, ...] = tuple(_core.PRESHAPES)
 MATERIALS: tuple[str, ...] = tuple(_core.MATERIALS)
 FRICTION_TABLE: tuple[tuple[str, str, float], ...] = tuple(_core.FRICTION_TABLE)
 BUILTIN_ARMS: tuple[str, ...] = tuple(_core.BUILTIN_ARMS)
+# The candidate generator's conventions (the first is the default): the paper's, GraspIt!'s.
+CONVENTIONS: tuple[str, ...] = tuple(_core.CONVENTIONS)
 # When a candidate whose open hand fails is tried again from a preshape closed to its
 # primitive's size (docs/sized-preshapes.md): never, in scenes with obstacles, always; the
 # default margin over the primitive's width and the largest accepted (m).

@@ -28,13 +28,9 @@ from primgrasp.scene.parse import (
     scene_from_dict,
 )
 from primgrasp.scene.reader import Reader
-from primgrasp.scene.types import (
-    CONVENTIONS,
-    GraspObject,
-    Scene,
-    object_arrays,
-)
+from primgrasp.scene.types import GraspObject, Scene, object_arrays
 from primgrasp.scene.yaml_loading import MAX_YAML_ALIAS_NODES, MAX_YAML_DEPTH, load_scene
+from primgrasp.typed import CONVENTIONS
 
 __all__ = [
     "CONVENTIONS",

@@ -19,8 +19,9 @@ from primgrasp.hands import BUILTIN_HANDS, Hand, HandError, load_hand
 from primgrasp.primitive import Primitive, Sampling
 from primgrasp.scene.mesh import load_mesh, mass_properties
 from primgrasp.scene.reader import Reader
-from primgrasp.scene.types import CONVENTIONS, GraspObject, Scene
+from primgrasp.scene.types import GraspObject, Scene
 from primgrasp.typed import (
+    CONVENTIONS,
     DEFAULT_FRICTION_EDGES,
     DENSITIES,
     MATERIALS,

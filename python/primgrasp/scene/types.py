@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import trimesh
 
-from primgrasp import _core
 from primgrasp.hands import Hand, load_hand
 from primgrasp.primitive import Primitive
 from primgrasp.typed import DEFAULT_FRICTION_EDGES
@@ -42,10 +41,6 @@ class GraspObject:
     cog_source: str = "given"
     mesh_source: str = "<memory>"
     mesh_scale: float = 1.0
-
-
-# The candidate generator's conventions, as the core names them (the first is the default).
-CONVENTIONS: tuple[str, ...] = tuple(_core.CONVENTIONS)
 
 
 @dataclass(frozen=True)
