@@ -10,7 +10,6 @@ from __future__ import annotations
 import gc
 import glob
 import json
-import math
 import os
 import re
 import tempfile
@@ -21,8 +20,26 @@ from typing import Any
 from primgrasp.errors import ResultsError
 from primgrasp.excerpt import clip, excerpt
 from primgrasp.quality import MEASURES
+from primgrasp.record_check import UNIT_TOL, RecordCheck
 from primgrasp.scene import CONVENTIONS
 from primgrasp.typed import MAX_FRICTION_EDGES, MIN_FRICTION_EDGES, OUTCOMES
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "TMP_SUFFIX",
+    "UNIT_TOL",
+    "CandidateResult",
+    "Contact",
+    "Grasp",
+    "PlanResult",
+    "PlanSummary",
+    "ResultsError",
+    "from_core",
+    "from_dict",
+    "load_results",
+    "remove_stale_temporaries",
+    "write_json_atomic",
+]
 
 SCHEMA_VERSION = 1
 
@@ -269,78 +286,12 @@ def from_core(raw: dict[str, Any], scene: dict[str, Any]) -> PlanResult:
     return PlanResult(grasps, tuple(cands), summary, scene)
 
 
-class _Check:
+class _Check(RecordCheck):
     """Field-precise validation of a results document: every error is one line naming the file
     and the field (``results.json: grasps[0].contacts[1].point: expected 3 finite numbers``)."""
 
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, where: str, msg: str) -> ResultsError:
-        return ResultsError(f"{self.source}: {where}: {msg}")
-
-    def mapping(self, d: Any, where: str) -> dict[str, Any]:
-        if not isinstance(d, dict):
-            raise self.fail(where, f"expected an object, got {_kind(d)}")
-        return d
-
-    def field(self, d: dict[str, Any], key: str, where: str) -> Any:
-        if key not in d:
-            raise self.fail(f"{where}.{key}" if where else key, "required")
-        return d[key]
-
-    def seq(self, v: Any, where: str) -> list[Any]:
-        if not isinstance(v, list):
-            raise self.fail(where, f"expected a list, got {_kind(v)}")
-        return v
-
-    def number(self, v: Any, where: str, *, low: float | None = None, above: bool = False) -> float:
-        if isinstance(v, bool) or not isinstance(v, int | float):
-            raise self.fail(where, f"expected a number, got {excerpt(v)}")
-        try:
-            x = float(v)
-        except OverflowError:
-            x = math.inf
-        if not math.isfinite(x):
-            raise self.fail(where, f"expected a finite number, got {excerpt(v)}")
-        if low is not None and (x <= low if above else x < low):
-            raise self.fail(where, f"expected a number {'>' if above else '>='} {low:g}, got {x:g}")
-        return x
-
-    def count(self, v: Any, where: str) -> int:
-        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
-            raise self.fail(where, f"expected a count (an integer >= 0), got {excerpt(v)}")
-        return v
-
-    def text(self, v: Any, where: str) -> str:
-        if not isinstance(v, str):
-            raise self.fail(where, f"expected a string, got {excerpt(v)}")
-        return v
-
-    def vector(self, v: Any, n: int, where: str) -> tuple[float, ...]:
-        if not isinstance(v, list) or len(v) != n:
-            raise self.fail(where, f"expected a list of {n} finite numbers, got {excerpt(v)}")
-        return tuple(self.number(x, f"{where}[{i}]") for i, x in enumerate(v))
-
-    def unit(self, v: Any, n: int, where: str) -> tuple[float, ...]:
-        u = self.vector(v, n, where)
-        norm = math.sqrt(sum(x * x for x in u))
-        if abs(norm - 1.0) > UNIT_TOL:
-            what = "a unit quaternion (w, x, y, z)" if n == 4 else "a unit vector"
-            raise self.fail(
-                where, f"expected {what}, norm within {UNIT_TOL:g} of 1, got {norm:.6g}"
-            )
-        return u
-
     def outcome(self, v: Any, where: str) -> str:
-        if not isinstance(v, str) or v not in OUTCOMES:
-            raise self.fail(where, f"expected one of {', '.join(OUTCOMES)}, got {excerpt(v)}")
-        return v
-
-    def pose(self, v: Any, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
-        m = self.mapping(v, where)
-        pos = self.vector(self.field(m, "position", where), 3, f"{where}.position")
-        return pos, self.unit(self.field(m, "wxyz", where), 4, f"{where}.wxyz")
+        return self.one_of(v, OUTCOMES, where)
 
     def grasp(
         self, d: Any, where: str, index: int, outcome: str, backoff: int, *, ranked: bool = True
@@ -399,11 +350,6 @@ class _Check:
             reach=reach,
             preshape_aperture=self.aperture(g, where),
         )
-
-    def flag(self, v: Any, where: str) -> bool:
-        if not isinstance(v, bool):
-            raise self.fail(where, f"expected true or false, got {excerpt(v)}")
-        return v
 
     def aperture(self, m: dict[str, Any], where: str) -> float | None:
         """An optional ``preshape_aperture``: None, or metres > 0."""
@@ -539,28 +485,17 @@ class _Check:
                     f" got {excerpt(e)}",
                 )
         conv = planner.get("conventions")
-        if conv is not None and (not isinstance(conv, str) or conv not in CONVENTIONS):
-            raise self.fail(
-                "scene.planner.conventions",
-                f"expected one of {', '.join(CONVENTIONS)}, got {excerpt(conv)}",
-            )
+        if conv is not None:
+            self.one_of(conv, CONVENTIONS, "scene.planner.conventions")
         for where, m in (
             ("scene.quality", scene.get("quality")),
             ("scene.planner.quality", planner.get("quality")),
         ):
-            if m is not None and (not isinstance(m, str) or m not in MEASURES):
-                raise self.fail(where, f"expected one of {', '.join(MEASURES)}, got {excerpt(m)}")
+            if m is not None:
+                self.one_of(m, MEASURES, where)
         if "workcell" in scene and scene["workcell"] is not None:
             self.mapping(scene["workcell"], "scene.workcell")
         return scene
-
-
-def _kind(v: Any) -> str:
-    return {dict: "an object", list: "a list", str: "a string"}.get(type(v), excerpt(v))
-
-
-#: How far from 1 the norm of a recorded unit vector or quaternion may be.
-UNIT_TOL: float = 1e-3
 
 
 def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
