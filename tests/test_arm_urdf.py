@@ -323,11 +323,11 @@ def planned(urdf: Path, tmp_path_factory: pytest.TempPathFactory) -> pg.PlanResu
 def test_a_workcell_plan_with_the_urdf_arm_finds_reachable_grasps(planned: pg.PlanResult) -> None:
     r = planned
     assert r.summary.force_closure > 0 and r.summary.outcomes["unreachable"] > 0
-    rec = r.scene["workcell"]["arm"]
-    assert rec["name"] == "test_arm6" and rec["flange"] == "flange" and rec["home"] == HOME
+    rec = r.scene.arm
+    assert rec.name == "test_arm6" and rec.flange == "flange" and rec.home == tuple(HOME)
     model = arm_model(rec)
-    wc = r.scene["workcell"]["object_pose"]
-    t_obj = pose_matrix(wc["position"], wc["wxyz"])
+    wc = r.scene.workcell.object_pose
+    t_obj = pose_matrix(wc.position, wc.wxyz)
     for g in r.grasps:
         # the recorded configuration puts the palm (flange * tool, the Barrett's mount is the
         # identity) on the grasp pose
@@ -412,7 +412,7 @@ def test_timing_needs_velocity_limits(urdf: Path, tmp_path: Path) -> None:
     slow = tmp_path / "novel.urdf"
     slow.write_text(urdf.read_text().replace('velocity="3.15"', 'velocity="0"'))
     r = pg.plan(pg.load_scene(_scene_file(tmp_path, slow)), threads=1)
-    assert r.scene["workcell"]["arm"]["spec"]["joints"][0]["velocity"] is None
+    assert r.scene.arm.spec["joints"][0]["velocity"] is None
     with pytest.raises(pg.PlanError, match=r"joint 'shoulder_pan': no velocity limit"):
         pg.reach(r, top=1)
 

@@ -292,7 +292,7 @@ def test_cli_batch_and_dataset(tmp_path: Path, batch_inputs: list[str]) -> None:
     assert "3 objects planned (1 failed)" in r.output
     assert len(list((out / "results").glob("*.json"))) == 2
     res = pg.load_results(next((out / "results").glob("*.json")))
-    assert res.grasps and res.scene["source"] in batch_inputs
+    assert res.grasps and res.scene.source in batch_inputs
     r = runner.invoke(app, ["dataset", str(out)])
     assert r.exit_code == 0 and "parallel_jaw" in r.output and "corrupt.obj" in r.output
     r = runner.invoke(app, ["batch", str(tmp_path / "nope"), "-o", str(out)])

@@ -56,7 +56,7 @@ def test_plan_ranks_by_the_chosen_quality_measure(tmp_path: Path) -> None:
     assert r.exit_code == 0, r.output
     assert "grasps by epsilon_linf" in r.output
     result = load_results(out)
-    assert result.scene["quality"] == "epsilon_linf"
+    assert result.scene.quality == result.scene.measure == "epsilon_linf"
     q = [g.quality for g in result.grasps]
     assert q == sorted(q, reverse=True) and q[0] > 0
 

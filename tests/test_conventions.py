@@ -301,8 +301,8 @@ def test_graspit_pyramid_rule_and_the_plan_scores_with_it() -> None:
     p = np.array([c.point for c in on])
     nn = np.array([c.normal for c in on])
     mu = np.array([c.friction for c in on])
-    cog = r.scene["object"]["cog"]
-    scale = r.scene["planner"]["torque_scale"]
+    cog = r.scene.object.cog
+    scale = r.scene.planner.torque_scale
     graspit_q = quality.grasp_quality(p, nn, mu, cog, scale, 8, conventions="graspit")
     assert graspit_q == pytest.approx(g.quality, rel=1e-9)
     w = quality.grasp_wrenches(

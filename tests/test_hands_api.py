@@ -127,10 +127,10 @@ def test_a_urdf_hand_in_a_scene_file_plans_with_its_own_names(tmp_path: Path) ->
     for grasp in r.grasps:
         opening = grasp.joints["slide_l"] + grasp.joints["slide_r"]
         assert any(0 < opening - size <= 2e-4 + 1e-9 for size in (0.04, 0.08)), opening
-    recorded = r.scene["hand"]
-    assert recorded["name"] == "pinch" and recorded["source"].endswith("pinch.urdf")
-    assert [link["name"] for link in recorded["links"]] == ["base", "left", "right"]
-    assert recorded["links"][1]["material"] == "rubber"
+    recorded = r.scene.hand
+    assert recorded.name == "pinch" and recorded.source.endswith("pinch.urdf")
+    assert [link.name for link in recorded.links] == ["base", "left", "right"]
+    assert recorded.links[1].material == "rubber"
 
 
 def _box_obj(x: float, y: float, z: float) -> str:
@@ -145,7 +145,7 @@ def _box_obj(x: float, y: float, z: float) -> str:
 def test_plan_takes_a_hand_by_name_and_records_it() -> None:
     r = pg.plan(pg.example_scene("mug"), threads=1, hand="parallel_jaw")
     assert r.summary.force_closure > 0
-    assert r.scene["hand"]["name"] == "parallel_jaw"
+    assert r.scene.hand.name == "parallel_jaw"
     assert set(r.grasps[0].joints) == {"left_jaw", "right_jaw"}
     # The jaws share one DOF but stop chain by chain: both rest on the mug.
     assert all(c.link in ("left_finger", "right_finger", "palm") for c in r.grasps[0].contacts)

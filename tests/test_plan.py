@@ -154,7 +154,7 @@ def test_full_hull_reference_measure_gives_the_same_plan() -> None:
     assert [g.candidate for g in a.grasps] == [g.candidate for g in b.grasps]
     for ga, gb in zip(a.grasps, b.grasps, strict=True):
         assert gb.quality == pytest.approx(ga.quality, rel=1e-9)
-    assert (a.scene["quality"], b.scene["quality"]) == ("epsilon_l1", "epsilon_l1_full_hull")
+    assert (a.scene.quality, b.scene.quality) == ("epsilon_l1", "epsilon_l1_full_hull")
 
 
 def test_unknown_quality_measure_is_rejected_with_the_choices() -> None:

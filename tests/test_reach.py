@@ -99,7 +99,7 @@ def test_path_starts_at_home_and_reaches_the_start_configuration(
     planned: tuple[pg.PlanResult, object],
 ) -> None:
     result, checker = planned
-    home = np.array(result.scene["workcell"]["arm"]["home"])
+    home = np.array(result.scene.arm.home)
     for g in _found(result):
         path = np.array(g.reach["path"])  # type: ignore[index]
         assert np.array_equal(path[0], home)
@@ -129,7 +129,7 @@ def test_lift_raises_the_centre_of_gravity_by_the_lift_height(
     planned: tuple[pg.PlanResult, object],
 ) -> None:
     result, checker = planned
-    cog = np.array(result.scene["object"]["cog"])
+    cog = np.array(result.scene.object.cog)
     for g in _found(result):
         # the object rides on the palm: cog_world = palm_world * palm_in_object^-1 * cog
         qs = _phase(g, "lift")
@@ -298,7 +298,7 @@ def test_scene_key_arm_home_is_read_checked_and_recorded() -> None:
     scene = pg.scene_from_dict(doc)
     assert scene.workcell.arm is not None
     assert scene.workcell.arm.home == (0.0, 2.0, -3.0, 0.0, -0.5, 0.0)
-    assert pg.api.scene_summary(scene)["workcell"]["arm"]["home"] == [
+    assert pg.api.record_scene(scene).to_dict()["workcell"]["arm"]["home"] == [
         0.0,
         2.0,
         -3.0,

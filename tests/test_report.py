@@ -251,7 +251,7 @@ def test_workcell_grasp_images_show_the_obstacles_and_arm_see_through() -> None:
     _not_blank(with_context)
     # Without the obstacles (and the arm, which needs the workcell), the picture is the plain
     # close-up: the context changes pixels, but only as a tint, never hiding the grasp.
-    bare_res = replace(res, scene={**res.scene, "workcell": {}})
+    bare_res = replace(res, scene=replace(res.scene, workcell=None))
     bare_scene = replace(scene, obstacles=[])
     bare = np.asarray(Image.open(io.BytesIO(grasp_image(bare_res, bare_scene, 0))).convert("RGB"))
     diff = np.abs(with_context.astype(int) - bare.astype(int)).sum(axis=-1)

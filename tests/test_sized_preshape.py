@@ -119,8 +119,8 @@ def test_results_keep_the_aperture_and_the_count(
         c.preshape_aperture for c in r.candidates
     ]
     assert [g.preshape_aperture for g in back.grasps] == [g.preshape_aperture for g in r.grasps]
-    assert r.scene["planner"]["sized_preshape"] == "auto"
-    assert r.scene["planner"]["sized_margin"] == DEFAULT_SIZED_MARGIN
+    assert r.scene.planner.sized_preshape == "auto"
+    assert r.scene.planner.sized_margin == DEFAULT_SIZED_MARGIN
 
 
 def test_the_viewer_label_says_the_grasp_was_pre_closed(

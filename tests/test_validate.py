@@ -23,8 +23,8 @@ BOX = (0.04, 0.04, 0.12)
 
 
 def _with_friction(result: pg.PlanResult, mu: float) -> pg.PlanResult:
-    pairs = [["rubber", "metal", mu], ["plastic", "metal", mu]]
-    return dataclasses.replace(result, scene={**result.scene, "friction": pairs})
+    pairs = (("rubber", "metal", mu), ("plastic", "metal", mu))
+    return dataclasses.replace(result, scene=dataclasses.replace(result.scene, friction=pairs))
 
 
 @pytest.fixture(scope="module")
@@ -103,14 +103,15 @@ def test_single_contact_fails(pinch: pg.PlanResult) -> None:
 
 
 def test_frictionless_fails(pinch: pg.PlanResult) -> None:
-    scene = {**pinch.scene, "object": {**pinch.scene["object"], "material": "frictionless"}}
-    v = _verdict(dataclasses.replace(pinch, scene={**scene, "friction": []}))
+    obj = dataclasses.replace(pinch.scene.object, material="frictionless")
+    scene = dataclasses.replace(pinch.scene, object=obj, friction=())
+    v = _verdict(dataclasses.replace(pinch, scene=scene))
     assert not v["held"]
 
 
 def test_mass_scaled_push_gives_the_same_verdict(pinch: pg.PlanResult) -> None:
     r = _with_friction(pinch, 1.0)
-    heavy = {**r.scene, "object": {**r.scene["object"], "mass": 0.6}}
+    heavy = dataclasses.replace(r.scene, object=dataclasses.replace(r.scene.object, mass=0.6))
     a, b = _verdict(r), _verdict(dataclasses.replace(r, scene=heavy))
     assert a["held"] == b["held"]
 
@@ -146,7 +147,7 @@ def test_scene_kinematics_match_the_planner(hand: str) -> None:
 
     r = pg.plan(pg.example_scene("phone"), threads=1, hand=hand)
     s = setup_for(r, STANDARD)
-    frames = r.scene["hand"]["joint_frames"]  # recorded: the scene is built from them
+    frames = r.scene.hand.joint_frames  # recorded: the scene is built from them
     assert s.tree == exact_tree(s.hand, frames)
     # results files without joint frames: the recovery from link poses agrees
     for a, b in zip(s.tree.joints, probed_tree(s.hand).joints, strict=True):
@@ -164,12 +165,12 @@ def test_scene_kinematics_match_the_planner(hand: str) -> None:
             assert np.allclose(d.xpos[b], p, atol=1e-9)
             assert abs(abs(float(np.dot(d.xquat[b], q))) - 1) < 1e-9
     # every planned contact's friction is the table's (the table is the core's)
-    table = friction_table(r.scene["friction"])
-    mats = {link["name"]: link["material"] for link in r.scene["hand"]["links"]}
+    table = friction_table(r.scene.friction)
+    mats = {link.name: link.material for link in r.scene.hand.links}
     for g in r.grasps[:3]:
         for c in g.contacts:
             assert c.friction == pytest.approx(
-                pair_friction(table, mats[c.link], r.scene["object"]["material"])
+                pair_friction(table, mats[c.link], r.scene.object.material)
             )
 
 

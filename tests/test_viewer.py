@@ -22,7 +22,8 @@ from primgrasp import _core, drawing
 from primgrasp.cli_view import view
 from primgrasp.hands import Hand, load_hand
 from primgrasp.poses import quat_to_matrix
-from primgrasp.results import PlanResult
+from primgrasp.results import PlanResult, from_dict
+from primgrasp.scene_record import HandRecord
 from primgrasp.viewer import GraspViewer
 from primgrasp.viewer.browser import HeadlessChromium, install_chromium
 
@@ -104,8 +105,8 @@ def test_workcell_obstacles_table_and_arm_are_drawn_in_the_object_frame() -> Non
     arm = drawing.arm_parts(res, g)
     assert len(arm) >= 6 and all(p.group == "arm" for p in arm)
     # the arm's joints put the palm where the grasp is (object frame)
-    w = res.scene["workcell"]["arm"]["base"]
-    palm_w, q_w = _core.arm_palm_pose("puma560", w["position"], w["wxyz"], list(g.arm_joints))
+    w = res.scene.arm.base
+    palm_w, q_w = _core.arm_palm_pose("puma560", w.position, w.wxyz, list(g.arm_joints))
     palm, _ = drawing.world_to_object(res, palm_w, q_w)
     np.testing.assert_allclose(palm, g.position, atol=1e-6)
     assert drawing.arm_parts(res, None) == []
@@ -117,7 +118,7 @@ def test_results_file_of_each_hand_draws_its_own_links(
 ) -> None:
     hand, _, path = hand_plan
     res = pg.load_results(path)
-    assert res.scene["hand"]["name"] == hand.name
+    assert res.scene.hand.name == hand.name
     scene = drawing.scene_model(res, path)
     assert scene.hand.name == hand.name
     shaped = {n for n, pieces in hand.geometry.items() if pieces}
@@ -173,11 +174,12 @@ def test_piece_meshes_have_the_spec_sizes_and_pose() -> None:
 
 def test_old_results_that_name_only_the_barrett_are_drawn_with_it(mug: PlanResult) -> None:
     # an older file: scene.hand is the built-in's name and the grasps have no link_poses
-    old = replace(
-        mug,
-        scene={**mug.scene, "hand": "barrett_bh8"},
-        grasps=tuple(replace(g, link_poses={}) for g in mug.grasps),
-    )
+    doc = mug.to_dict()
+    doc["scene"]["hand"] = "barrett_bh8"
+    for g in doc["grasps"]:
+        del g["link_poses"]
+    old = from_dict(doc)
+    assert old.scene.hand == HandRecord(name="barrett_bh8") and not old.grasps[0].link_poses
     scene = drawing.scene_model(old)
     new = drawing.scene_model(mug)
     assert set(scene.hand.links) == set(new.hand.links) == set(load_hand("barrett_bh8").link_names)
@@ -189,7 +191,7 @@ def test_old_results_that_name_only_the_barrett_are_drawn_with_it(mug: PlanResul
         assert a.name == b.name
         np.testing.assert_allclose(a.vertices, b.vertices, atol=1e-9)
     # {name: ...} without links: the same
-    named = replace(mug, scene={**mug.scene, "hand": {"name": "barrett_bh8"}})
+    named = replace(mug, scene=replace(mug.scene, hand=HandRecord(name="barrett_bh8")))
     assert set(drawing.hand_model(named).links) == set(new.hand.links)
 
 

@@ -49,9 +49,9 @@ def test_reachable_grasps_carry_arm_joints_that_put_the_palm_there() -> None:
         world = pg._core.arm_palm_pose(
             "puma560", [0.0, 0.0, 0.67], [1, 0, 0, 0], list(g.arm_joints)
         )
-        wc = r.scene["workcell"]["object_pose"]
-        t_obj = trimesh.transformations.quaternion_matrix(wc["wxyz"])
-        t_obj[:3, 3] = wc["position"]
+        wc = r.scene.workcell.object_pose
+        t_obj = trimesh.transformations.quaternion_matrix(wc.wxyz)
+        t_obj[:3, 3] = wc.position
         t_palm = trimesh.transformations.quaternion_matrix(g.wxyz)
         t_palm[:3, 3] = g.position
         expect = t_obj @ t_palm

@@ -41,6 +41,7 @@ from primgrasp.scene import (
     load_scene,
     scene_from_dict,
 )
+from primgrasp.scene_record import SceneRecord
 from primgrasp.validate import validate
 
 __all__ = [
@@ -65,6 +66,7 @@ __all__ = [
     "Sampling",
     "Scene",
     "SceneError",
+    "SceneRecord",
     "__version__",
     "batch",
     "builtin_hand",

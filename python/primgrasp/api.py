@@ -24,8 +24,19 @@ from primgrasp.errors import PlanError, PrimgraspError
 from primgrasp.excerpt import excerpt
 from primgrasp.hands import Hand
 from primgrasp.quality import MEASURES, Measure, object_max_radius
+from primgrasp.record_check import RecordCheck
 from primgrasp.results import PlanResult, from_core
 from primgrasp.scene import CONVENTIONS, Primitive, Scene, SceneError
+from primgrasp.scene_record import (
+    ArmRecord,
+    HandRecord,
+    ObjectRecord,
+    ObstacleRecord,
+    PlannerRecord,
+    Pose,
+    SceneRecord,
+    WorkcellRecord,
+)
 from primgrasp.typed import (
     DEFAULT_MAX_CANDIDATES,
     DEFAULT_SIZED_MARGIN,
@@ -71,35 +82,45 @@ def _sampling_arg(p: Primitive, i: int = 0) -> tuple[int, int, int, int, list[in
 SAMPLING_FIELDS = ("planes", "divisions", "rotations", "flips")
 
 
-def scene_summary(scene: Scene, hand: Hand | None = None) -> dict[str, Any]:
-    """What a results file records of the scene: object, primitives, materials, and the hand
-    (``Hand.describe``: name, source, every link's collision pieces and material, joint and
-    DOF names; ``hand`` replaces the scene's)."""
+def record_scene(
+    scene: Scene, hand: Hand | None = None, *, planner: PlannerRecord | None = None
+) -> SceneRecord:
+    """What a results file records of ``scene`` planned with ``hand`` (default: the scene's)
+    and the ``planner`` settings: the object and its primitives, the hand
+    (:meth:`Hand.describe`: name, source, every link's collision pieces and material, joint
+    and DOF names) with the scene's link materials, the friction pairs, the workcell, and the
+    planner's measure as ``quality``."""
     o = scene.object
     h = hand or scene.hand_model
-    return {
-        "source": scene.source,
-        "object": {
-            "name": o.name,
-            "mesh": o.mesh_source,
-            "scale": o.mesh_scale,
-            "material": o.material,
-            "mass": o.mass,
-            "cog": list(o.cog),
-            "cog_source": o.cog_source,
-            "primitives": [p.to_dict() for p in o.primitives],
-        },
-        "hand": {**h.describe(scene.hand_materials), "materials": dict(scene.hand_materials)},
-        "friction": [list(f) for f in scene.friction],
-        "workcell": {
-            "object_pose": {
-                "position": list(scene.workcell.object_position),
-                "wxyz": list(scene.workcell.object_wxyz),
-            },
-            "obstacles": [ob.describe() for ob in scene.workcell.obstacles],
-            "arm": None if scene.workcell.arm is None else scene.workcell.arm.describe(),
-        },
-    }
+    cell = scene.workcell
+    # (the hand, obstacle and arm records are read from their describe() form, checked)
+    ck = RecordCheck(scene.source)
+    described = {**h.describe(scene.hand_materials), "materials": dict(scene.hand_materials)}
+    return SceneRecord(
+        source=scene.source,
+        object=ObjectRecord(
+            name=o.name,
+            mesh=o.mesh_source,
+            scale=o.mesh_scale,
+            material=o.material,
+            mass=o.mass,
+            cog=o.cog,
+            cog_source=o.cog_source,
+            primitives=tuple(o.primitives),
+        ),
+        hand=HandRecord.from_dict(described, check=ck, where="hand"),
+        friction=tuple(scene.friction),
+        workcell=WorkcellRecord(
+            Pose(cell.object_position, cell.object_wxyz),  # type: ignore[arg-type]
+            tuple(
+                ObstacleRecord.from_dict(ob.describe(), check=ck, where=f"obstacles[{i}]")
+                for i, ob in enumerate(cell.obstacles)
+            ),
+            None if cell.arm is None else ArmRecord.from_dict(cell.arm.describe(), check=ck),
+        ),
+        quality=None if planner is None else planner.quality,
+        planner=planner,
+    )
 
 
 def plan(
@@ -228,17 +249,17 @@ def plan(
     # the report) recompute the wrench space the planner scored: the core's torque scale is
     # the largest distance from the centre of gravity to a mesh vertex.
     torque_scale = object_max_radius(o.mesh.vertices, o.cog)
-    planner = {
-        "density": dens,
-        "conventions": conv,
-        "friction_edges": edges,
-        "quality": quality,
-        "torque_scale": torque_scale,
-        "sized_preshape": sized_preshape,
-        "sized_margin": float(sized_margin),
-        "primgrasp_version": _core.__version__,
-    }
-    result = from_core(raw, {**scene_summary(base, h), "quality": quality, "planner": planner})
+    planner = PlannerRecord(
+        density=dens,
+        conventions=conv,
+        friction_edges=edges,
+        quality=quality,
+        torque_scale=torque_scale,
+        sized_preshape=sized_preshape,
+        sized_margin=float(sized_margin),
+        primgrasp_version=_core.__version__,
+    )
+    result = from_core(raw, record_scene(base, h, planner=planner))
     if reach:
         from primgrasp.reach import ReachError
         from primgrasp.reach import reach as plan_reach

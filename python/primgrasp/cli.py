@@ -132,7 +132,8 @@ def _scene(scene_file: Path | None, example: str | None) -> Scene:
 def summary_table(result: PlanResult, name: str) -> Table:
     """The paper's Table 1 for one object: tested, force-closure found, time, time per F-C."""
     s = result.summary
-    hand = result.scene.get("hand", {}).get("name", "barrett_bh8") if result.scene else ""
+    recorded = result.scene.hand
+    hand = recorded.name if recorded is not None and recorded.name else "barrett_bh8"
     t = Table(title=f"Planner performance (paper Table 1), hand {hand}")
     v = result.validation
     cols = ["object", "tested grasps", "found F-C grasps", "time", "time / F-C grasp"]
@@ -172,7 +173,7 @@ def outcomes_table(result: PlanResult) -> Table:
 
 def grasps_table(result: PlanResult, top: int) -> Table:
     """The best grasps, in order of quality (the measure the plan ranked by)."""
-    measure = result.scene.get("quality", "epsilon_l1")
+    measure = result.scene.measure
     if result.validation and result.validation.get("rank_by") == "held":
         measure = f"held, then {measure}"
     validated = any(g.validation is not None for g in result.grasps[:top])
@@ -420,7 +421,7 @@ def show(
         result = load_results(results_file)
     except ResultsError as e:
         raise fail(str(e)) from e
-    console.print(summary_table(result, result.scene.get("object", {}).get("name", "?")))
+    console.print(summary_table(result, result.scene.object.name or "?"))
     console.print(outcomes_table(result))
     console.print(grasps_table(result, top))
 

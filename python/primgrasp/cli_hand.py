@@ -174,8 +174,9 @@ def preshape_pictures(hand: Any, out_dir: Path, size: tuple[int, int] = PICTURE_
     from primgrasp import drawing
     from primgrasp.report import raster
     from primgrasp.report.figures import palm_view
+    from primgrasp.scene_record import HandRecord
 
-    drawn = drawing.hand_model_of(hand.describe())
+    drawn = drawing.hand_model_of(HandRecord.from_dict(hand.describe()), hand)
     out_dir.mkdir(parents=True, exist_ok=True)
     view, up = palm_view((1.0, 0.0, 0.0, 0.0))
     paths = []

@@ -103,7 +103,7 @@ def validate_command(
     )
     if rank_by == "held":
         result = rank_by_held(result)
-    console.print(summary_table(result, result.scene.get("object", {}).get("name", "?")))
+    console.print(summary_table(result, result.scene.object.name or "?"))
     if list_top:
         console.print(grasps_table(result, list_top))
     target = out or results_file

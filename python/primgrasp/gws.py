@@ -213,11 +213,11 @@ def recorded_settings(result: PlanResult) -> tuple[int, float | None, str]:
     the torque scale (m; None when not recorded) and the quality measure, from
     ``scene.planner`` (with ``scene.quality``); results written before they were recorded get
     the planner's defaults then: 8 edges, the measure ``epsilon_l1``."""
-    planner = result.scene.get("planner") or {}
-    edges = int(planner.get("friction_edges", 8))
-    scale = planner.get("torque_scale")
-    measure = str(planner.get("quality", result.scene.get("quality", "epsilon_l1")))
-    return edges, None if scale is None else float(scale), measure
+    planner = result.scene.planner
+    edges = planner.friction_edges if planner is not None else None
+    scale = planner.torque_scale if planner is not None else None
+    measure = result.scene.measure
+    return 8 if edges is None else edges, None if scale is None else float(scale), measure
 
 
 def grasp_wrench_space(
@@ -228,7 +228,7 @@ def grasp_wrench_space(
     edges: int | None = None,
 ) -> WrenchSpace:
     """The wrench space of a grasp of a plan result, as the planner scored it: the contacts on
-    the object (not those on workcell obstacles), torques about ``result.scene["object"]["cog"]``
+    the object (not those on workcell obstacles), torques about ``result.scene.object.cog``
     divided by the recorded torque scale (``scene.planner.torque_scale``; for older results,
     the largest distance from the centre of gravity to the object mesh, loaded from the
     results' scene unless ``mesh`` is given), friction pyramids of the recorded
@@ -239,7 +239,7 @@ def grasp_wrench_space(
     when it differs."""
     rec_edges, scale, measure = recorded_settings(result)
     edges = rec_edges if edges is None else edges
-    cog = np.asarray(result.scene.get("object", {}).get("cog", (0.0, 0.0, 0.0)), dtype=float)
+    cog = np.asarray(result.scene.object.cog or (0.0, 0.0, 0.0), dtype=float)
     if scale is None:
         from primgrasp.drawing import object_mesh
 
@@ -252,7 +252,8 @@ def grasp_wrench_space(
     p = np.array([c.point for c in on_object], dtype=np.float64)
     n = np.array([c.normal for c in on_object], dtype=np.float64)
     mu = np.array([c.friction for c in on_object], dtype=np.float64)
-    conventions = str((result.scene.get("planner") or {}).get("conventions", "paper"))
+    planner = result.scene.planner
+    conventions = planner.conventions if planner is not None and planner.conventions else "paper"
     space = contact_wrench_space(p, n, mu, cog, r, edges, conventions)
     if measure in ("epsilon_l1", "epsilon_l1_full_hull"):
         value = space.epsilon

@@ -150,24 +150,24 @@ def checker_for(result: PlanResult, results_path: str | Path | None = None) -> A
     hand). Raises ReachError when the scene has no arm."""
     from primgrasp.drawing import hand_model, object_mesh
 
-    cell = result.scene.get("workcell") or {}
-    arm = cell.get("arm")
-    if not arm:
+    cell = result.scene.workcell
+    arm = result.scene.arm
+    if cell is None or arm is None:
         raise ReachError("the scene has no arm: the reach planner needs a workcell with an arm")
     mesh = object_mesh(result, results_path)
-    pose = cell.get("object_pose") or {"position": [0, 0, 0], "wxyz": [1, 0, 0, 0]}
+    pose = cell.object_pose
     obstacles = [
         (
-            str(o["name"]),
-            np.ascontiguousarray(o["vertices"], dtype=np.float64),
-            np.ascontiguousarray(o["faces"], dtype=np.int64),
-            list(o["pose"]["position"]),
-            list(o["pose"]["wxyz"]),
-            str(o.get("material", "wood")),
+            o.name,
+            np.ascontiguousarray(o.vertices, dtype=np.float64),
+            np.ascontiguousarray(o.faces, dtype=np.int64),
+            list(o.pose.position),
+            list(o.pose.wxyz),
+            o.material,
         )
-        for o in cell.get("obstacles") or []
+        for o in cell.obstacles
     ]
-    base = arm.get("base") or {"position": [0, 0, 0], "wxyz": [1, 0, 0, 0]}
+    base = arm.base
     try:
         model = arm_model(arm)
     except SceneError as e:
@@ -175,9 +175,9 @@ def checker_for(result: PlanResult, results_path: str | Path | None = None) -> A
     return _core.reach_checker(
         np.ascontiguousarray(mesh.vertices, dtype=np.float64),
         np.ascontiguousarray(mesh.faces, dtype=np.int64),
-        object_pose=(list(pose["position"]), list(pose["wxyz"])),
+        object_pose=(list(pose.position), list(pose.wxyz)),
         obstacles=obstacles,
-        arm=(model, list(base["position"]), list(base["wxyz"])),
+        arm=(model, list(base.position), list(base.wxyz)),
         hand=hand_model(result).hand.core,
     )
 
@@ -285,9 +285,9 @@ def timing_limits(result: PlanResult) -> Limits:
     time a path: for a URDF arm its file's velocities and the documented defaults
     (:func:`primgrasp.arms.timing_limits`), for the Puma 560 the assumed ``PUMA560_*`` values.
     Raises ReachError when a URDF arm's joint has no velocity limit."""
-    arm = (result.scene.get("workcell") or {}).get("arm") or {}
+    arm = result.scene.arm
     try:
-        urdf = arm_timing_limits(arm)
+        urdf = None if arm is None else arm_timing_limits(arm)
     except SceneError as e:
         raise ReachError(f"timing: {e}") from None
     if urdf is not None:
@@ -457,7 +457,8 @@ def reach(
     ``seed``, ``lift``, ``home``, ...)."""
     s = replace(settings or ReachSettings(), **options)
     if s.home is None:
-        home = ((result.scene.get("workcell") or {}).get("arm") or {}).get("home")
+        arm = result.scene.arm
+        home = None if arm is None else arm.home
         if home is not None:
             s = replace(s, home=tuple(float(x) for x in home))
     checker = checker_for(result, results_path)
@@ -515,13 +516,13 @@ def joint_trajectory(result: PlanResult, rank: int = 1) -> dict[str, Any]:
     if rec is None or not rec.get("found"):
         why = "was not reach-planned" if rec is None else f"has no path ({rec.get('reason')})"
         raise ReachError(f"grasp ranked {rank} {why}: run primgrasp reach first")
-    arm = (result.scene.get("workcell") or {}).get("arm") or {}
-    spec = arm.get("spec")
-    if isinstance(spec, dict):
+    arm = result.scene.arm
+    spec = None if arm is None else arm.spec
+    if spec is not None:
         names = tuple(str(j["name"]) for j in spec["joints"] if j["type"] != "fixed")
     else:
         names = JOINT_NAMES.get(
-            str(arm.get("name", "puma560")),
+            "puma560" if arm is None else arm.name,
             tuple(f"joint{i + 1}" for i in range(len(rec["path"][0]))),
         )
     points = []

@@ -19,10 +19,9 @@ from typing import Any
 
 from primgrasp.errors import ResultsError
 from primgrasp.excerpt import clip, excerpt
-from primgrasp.quality import MEASURES
 from primgrasp.record_check import UNIT_TOL, RecordCheck
-from primgrasp.scene import CONVENTIONS
-from primgrasp.typed import MAX_FRICTION_EDGES, MIN_FRICTION_EDGES, OUTCOMES
+from primgrasp.scene_record import SceneRecord
+from primgrasp.typed import OUTCOMES
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -175,12 +174,13 @@ class PlanSummary:
 @dataclass(frozen=True)
 class PlanResult:
     """The result of a plan: ranked force-closure ``grasps`` (best first), every candidate with
-    its outcome, the summary, and a description of the scene (object, primitives, hand)."""
+    its outcome, the summary, and the ``scene`` as planned (object, primitives, hand, workcell,
+    planner settings: :class:`primgrasp.scene_record.SceneRecord`)."""
 
     grasps: tuple[Grasp, ...]
     candidates: tuple[CandidateResult, ...]
     summary: PlanSummary
-    scene: dict[str, Any]
+    scene: SceneRecord
     validation: dict[str, Any] | None = None
     """The physics check of the grasps (``primgrasp.validate``): ``protocol`` (every
     parameter), ``validated``, ``held``, ``pass_rate``, ``seconds``; None when not validated."""
@@ -210,7 +210,7 @@ class PlanResult:
                 "sized_rescued": s.sized_rescued,
                 **passed,
             },
-            "scene": self.scene,
+            "scene": self.scene.to_dict(),
             **({} if v is None else {"validation": v}),
             **({} if self.reach is None else {"reach": self.reach}),
             "grasps": [g.to_dict() for g in self.grasps],
@@ -270,8 +270,8 @@ def _candidate_from(c: dict[str, Any], i: int) -> CandidateResult:
     )
 
 
-def from_core(raw: dict[str, Any], scene: dict[str, Any]) -> PlanResult:
-    """Build a PlanResult from the dict the compiled core returns."""
+def from_core(raw: dict[str, Any], scene: SceneRecord) -> PlanResult:
+    """Build a PlanResult from the dict the compiled core returns and the scene's record."""
     cands = [_candidate_from(c, i) for i, c in enumerate(raw["candidates"])]
     grasps = tuple(cands[i].grasp for i in raw["ranking"] if cands[i].grasp is not None)
     s = raw["summary"]
@@ -459,44 +459,6 @@ class _Check(RecordCheck):
             preshape_aperture=self.aperture(c, where),
         )
 
-    def scene(self, d: Any) -> dict[str, Any]:
-        """The recorded scene: kept as it is, with the fields readers compute from checked."""
-        scene = self.mapping(d, "scene")
-        o = self.mapping(scene.get("object", {}), "scene.object")
-        for key in ("name", "mesh", "material", "source"):
-            if key in o:
-                self.text(o[key], f"scene.object.{key}")
-        if "scale" in o:
-            self.number(o["scale"], "scene.object.scale", low=0.0, above=True)
-        if "cog" in o:
-            self.vector(o["cog"], 3, "scene.object.cog")
-        if "max_radius" in o:
-            self.number(o["max_radius"], "scene.object.max_radius", low=0.0, above=True)
-        if "primitives" in o:
-            self.seq(o["primitives"], "scene.object.primitives")
-        planner = self.mapping(scene.get("planner", {}), "scene.planner")
-        if "friction_edges" in planner:
-            e = planner["friction_edges"]
-            ok = isinstance(e, int) and not isinstance(e, bool)
-            if not (ok and MIN_FRICTION_EDGES <= e <= MAX_FRICTION_EDGES):
-                raise self.fail(
-                    "scene.planner.friction_edges",
-                    f"expected an integer {MIN_FRICTION_EDGES} to {MAX_FRICTION_EDGES},"
-                    f" got {excerpt(e)}",
-                )
-        conv = planner.get("conventions")
-        if conv is not None:
-            self.one_of(conv, CONVENTIONS, "scene.planner.conventions")
-        for where, m in (
-            ("scene.quality", scene.get("quality")),
-            ("scene.planner.quality", planner.get("quality")),
-        ):
-            if m is not None:
-                self.one_of(m, MEASURES, where)
-        if "workcell" in scene and scene["workcell"] is not None:
-            self.mapping(scene["workcell"], "scene.workcell")
-        return scene
-
 
 def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
     """Parse and validate a results document written by ``PlanResult.to_dict``.
@@ -552,7 +514,7 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
         ck.count(s.get("sized_rescued", 0), "summary.sized_rescued"),
         ck.flag(s.get("sized_tried", False), "summary.sized_tried"),
     )
-    scene = ck.scene(top.get("scene", {}))
+    scene = SceneRecord.from_dict(top.get("scene", {}), check=ck)
     if validation is not None:
         vm = ck.mapping(validation, "validation")
         ck.mapping(ck.field(vm, "protocol", "validation"), "validation.protocol")

@@ -37,7 +37,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from os import PathLike
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -46,6 +46,9 @@ from primgrasp.errors import HandError, SceneError
 from primgrasp.excerpt import excerpt
 from primgrasp.hands.spec import matrix_from_pose, pose_dict, pose_from_matrix
 from primgrasp.urdf_file import read_urdf
+
+if TYPE_CHECKING:
+    from primgrasp.scene_record import ArmRecord
 
 __all__ = [
     "DEFAULT_ACCELERATION",
@@ -145,27 +148,27 @@ def _compiled(spec_json: str) -> Any:
     return _core.compile_arm(spec_json)
 
 
-def arm_model(record: Mapping[str, Any] | None) -> Any:
+def arm_model(record: ArmRecord | None) -> Any:
     """The core arm model of a results' ``scene.workcell.arm`` record: the compiled recorded
-    ``spec`` of a URDF arm (cached), or the built-in arm's name (``puma560``)."""
-    rec = record or {}
-    spec = rec.get("spec")
-    if isinstance(spec, Mapping):
+    ``spec`` of a URDF arm (cached), or the built-in arm's name (``puma560`` when None)."""
+    if record is None:
+        return "puma560"
+    if record.spec is not None:
         try:
-            return _compiled(json.dumps(spec, sort_keys=True))
+            return _compiled(json.dumps(record.spec, sort_keys=True))
         except SceneError as e:
             raise SceneError(f"results: scene.workcell.arm.spec: {e}") from None
-    return str(rec.get("name", "puma560"))
+    return record.name
 
 
-def timing_limits(record: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+def timing_limits(record: ArmRecord) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """Velocity, acceleration and jerk limits (dof,) of a recorded URDF arm's moving joints
     (rad/s, rad/s^2, rad/s^3; m for prismatic joints): the spec's velocity and acceleration
     (:data:`DEFAULT_ACCELERATION` where it gives none) and a jerk of ten times the acceleration
     (:data:`DEFAULT_JERK` for the default). None for a built-in arm (the caller has its
     limits). Raises SceneError naming the first joint without a velocity limit."""
-    spec = record.get("spec")
-    if not isinstance(spec, Mapping):
+    spec = record.spec
+    if spec is None:
         return None
     moving = [j for j in spec["joints"] if j["type"] != "fixed"]
     vel, acc = [], []
@@ -173,7 +176,7 @@ def timing_limits(record: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray, np
         v = j.get("velocity")
         if v is None:
             raise SceneError(
-                f"{record.get('urdf', spec.get('source', 'arm'))}: joint '{j['name']}': no "
+                f"{record.urdf or spec.get('source', 'arm')}: joint '{j['name']}': no "
                 "velocity limit (<limit velocity> > 0); the path cannot be timed"
             )
         vel.append(float(v))

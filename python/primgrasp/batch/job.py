@@ -106,7 +106,7 @@ def grasp_table(
     verdicts: list[dict[str, Any]] | None,
 ) -> pa.Table:
     """The grasp rows of a plan: its ranked force-closure grasps, best first."""
-    prims = result.scene["object"]["primitives"]
+    prims = result.scene.object.primitives or ()
     cols: dict[str, list[Any]] = {f.name: [] for f in GRASP_SCHEMA}
     for rank, g in enumerate(result.grasps):
         c = result.candidates[g.candidate]
@@ -114,7 +114,7 @@ def grasp_table(
         cols["candidate"].append(g.candidate)
         cols["preshape"].append(c.preshape)
         cols["primitive"].append(c.primitive)
-        cols["primitive_type"].append(prims[c.primitive]["type"])
+        cols["primitive_type"].append(prims[c.primitive].type)
         cols["position"].append(list(g.position))
         cols["wxyz"].append(list(g.wxyz))
         cols["joints"].append(list(g.joints.items()))
@@ -242,9 +242,14 @@ def plan_object(task: ObjectTask, settings: BatchSettings, key: str) -> ObjectOu
                 result, verdicts = validate_result(result, settings.validate_protocol)
                 row.update(validated=True, seconds_validate=time.perf_counter() - t)
             stage = "rows"
-            # The driver's paths, not a payload's temporary copies.
-            result.scene["source"] = task.path
-            result.scene["object"]["mesh"] = task.mesh_path
+            # The driver's paths, not a payload's temporary copies (a scene of a built-in
+            # object names no mesh file: its record keeps example:NAME).
+            rec = result.scene
+            if task.mesh_path is not None:
+                rec = dataclasses.replace(
+                    rec, object=dataclasses.replace(rec.object, mesh=task.mesh_path)
+                )
+            result = dataclasses.replace(result, scene=dataclasses.replace(rec, source=task.path))
             grasps = grasp_table(result, task, key, hand.name, settings.quality, verdicts)
             if settings.results:
                 doc = result.to_dict()

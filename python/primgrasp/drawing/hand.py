@@ -19,6 +19,7 @@ import trimesh
 from primgrasp.drawing.colors import HAND_COLOR, RGB
 from primgrasp.drawing.parts import Part, merge_meshes, record_pose
 from primgrasp.poses import transform
+from primgrasp.scene_record import HandRecord, LinkRecord
 
 if TYPE_CHECKING:
     from primgrasp.results import Grasp, PlanResult
@@ -60,16 +61,15 @@ def piece_mesh(piece: Mapping[str, Any], sections: int = 20) -> trimesh.Trimesh:
     return trimesh.Trimesh(transform(m.vertices, pos, q), m.faces, process=False)
 
 
-def link_meshes(links: Sequence[Mapping[str, Any]]) -> LinkMeshes:
+def link_meshes(links: Sequence[LinkRecord]) -> LinkMeshes:
     """Link name -> (vertices (n, 3) m, faces (m, 3)) in the link frame, from a recorded hand's
-    ``links`` (each ``name`` and ``pieces``, :meth:`primgrasp.hands.Hand.describe`): its pieces'
-    meshes joined. Links without pieces get none; unreadable pieces are skipped with a
-    warning."""
+    ``links`` (:attr:`primgrasp.scene_record.HandRecord.links`): each link's pieces' meshes
+    joined. Links without pieces get none; unreadable pieces are skipped with a warning."""
     out: LinkMeshes = {}
-    for i, link in enumerate(links):
-        name = str(link.get("name", f"link{i}"))
+    for link in links:
+        name = link.name
         meshes = []
-        for j, piece in enumerate(link.get("pieces") or []):
+        for j, piece in enumerate(link.pieces):
             try:
                 meshes.append(piece_mesh(piece))
             except (KeyError, TypeError, ValueError) as e:
@@ -91,13 +91,13 @@ class HandModel:
         name: the hand's name (``barrett_bh8``, the file's robot name, ...).
         links: link name -> (vertices (n, 3) m, faces (m, 3)) in the link frame.
         materials: link name -> material, as recorded.
-        record: the results' ``scene.hand`` (a mapping, or a built-in name in old files).
+        record: the results' ``scene.hand`` (None: not recorded, the Barrett).
     """
 
     name: str
     links: LinkMeshes
     materials: dict[str, str]
-    record: Any = None
+    record: HandRecord | None = None
 
     @functools.cached_property
     def hand(self) -> Any:
@@ -107,19 +107,15 @@ class HandModel:
         may not be the plan's). Raises HandError when neither can be loaded."""
         from primgrasp.hands import BUILTIN_HANDS, HandError, load_hand
 
-        rec = self.record
-        if isinstance(rec, str):
-            return load_hand(rec)
-        rec = rec if isinstance(rec, Mapping) else {}
-        name = str(rec.get("name", self.name))
-        source = str(rec.get("source", ""))
+        rec = self.record or HandRecord()
+        name = rec.name or self.name
+        source = rec.source or ""
         builtin = source.split(":", 1)[1] if source.startswith("builtin:") else name
         if builtin in BUILTIN_HANDS:
-            return load_hand(builtin, **dict(rec.get("params") or {}))
+            return load_hand(builtin, **dict(rec.params or {}))
         if source and Path(source).is_file():
-            profile = rec.get("profile")
-            if isinstance(profile, Mapping):
-                return load_hand(source, profile)
+            if rec.profile is not None:
+                return load_hand(source, rec.profile)
             warnings.warn(
                 f"results: scene.hand: no grasp profile recorded for {source}; the forward "
                 "kinematics of grasps without link_poses use an inferred one (palm frame may "
@@ -140,9 +136,8 @@ class HandModel:
     def joint_kinds(self) -> dict[str, str]:
         """Joint name -> ``revolute`` or ``prismatic`` (:func:`probe_joints` of
         :attr:`hand`); empty when the hand cannot be loaded (then values are shown bare)."""
-        rec = self.record
-        if isinstance(rec, Mapping) and isinstance(rec.get("joint_types"), Mapping):
-            return {str(k): str(v) for k, v in rec["joint_types"].items()}
+        if self.record is not None and self.record.joint_types is not None:
+            return dict(self.record.joint_types)
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # the kinds do not depend on the profile
@@ -176,29 +171,26 @@ def joints_text(joints: Mapping[str, float], hand: HandModel, digits: int = 1) -
     )
 
 
-def hand_model_of(record: Any, hand: Any = None) -> HandModel:
+def hand_model_of(record: HandRecord | None, hand: Any = None) -> HandModel:
     """The :class:`HandModel` of a results' ``scene.hand``: the recorded ``links`` pieces, or
-    for files that record only a built-in name (``barrett_bh8``, or ``{name: ...}``) the shapes
-    of :func:`primgrasp.hands.load_hand` of it; the Barrett when nothing is recorded.
+    for files that record only a built-in hand's name the shapes of
+    :func:`primgrasp.hands.load_hand` of it; the Barrett when nothing is recorded.
     ``hand`` (a :class:`primgrasp.hands.Hand`), when the caller has the plan's hand (a hand
     file with its profile), serves the forward kinematics instead of loading one."""
-    if record is None or record == {}:
-        record = "barrett_bh8"
-    rec = record if isinstance(record, Mapping) else {}
-    links = rec.get("links") if rec else None
-    if isinstance(links, Sequence) and links:
-        name = str(rec.get("name", "hand"))
-        mats = {str(k.get("name")): str(k.get("material", "")) for k in links}
-        model = HandModel(name, link_meshes(links), mats, record)
+    if record is None or record == HandRecord():
+        record = HandRecord(name="barrett_bh8")
+    if record.links:
+        mats = {k.name: k.material or "" for k in record.links}
+        model = HandModel(record.name or "hand", link_meshes(record.links), mats, record)
     else:
         from primgrasp.hands import load_hand
 
-        name = str(rec.get("name", "")) if rec else str(record)
         if hand is None:
-            hand = load_hand(name, **dict(rec.get("params") or {})) if rec else load_hand(name)
-        desc = hand.describe()
-        mats = {k["name"]: k["material"] for k in desc["links"]}
-        model = HandModel(hand.name, link_meshes(desc["links"]), mats, record)
+            hand = load_hand(record.name or "", **dict(record.params or {}))
+        desc = HandRecord.from_dict(hand.describe())
+        links = desc.links or ()
+        mats = {k.name: k.material or "" for k in links}
+        model = HandModel(hand.name, link_meshes(links), mats, record)
     if hand is not None:
         model.__dict__["hand"] = hand  # the cached_property's value: given, or just loaded
     return model
@@ -206,7 +198,7 @@ def hand_model_of(record: Any, hand: Any = None) -> HandModel:
 
 def hand_model(result: PlanResult, hand: Any = None) -> HandModel:
     """The hand of a plan result (its ``scene.hand``), see :func:`hand_model_of`."""
-    return hand_model_of(result.scene.get("hand"), hand)
+    return hand_model_of(result.scene.hand, hand)
 
 
 def hand_link_meshes(hand: HandModel | PlanResult) -> LinkMeshes:
@@ -223,7 +215,7 @@ def grasp_link_poses(
     stored palm pose and joints."""
     poses = grasp.link_poses
     if not poses:
-        h = hand.hand if hand is not None else hand_model_of("barrett_bh8").hand
+        h = hand.hand if hand is not None else hand_model_of(None).hand
         raw = h.link_poses(grasp.position, grasp.wxyz, dict(grasp.joints))
         return {
             k: (np.asarray(v["position"], float), np.asarray(v["wxyz"], float))

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import functools
 import warnings
-from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -24,9 +23,10 @@ from primgrasp.drawing.colors import (
     RGB,
 )
 from primgrasp.drawing.hand import HandModel, hand_model
-from primgrasp.drawing.parts import Part, primitive_mesh, record_pose
+from primgrasp.drawing.parts import Part, primitive_mesh
 from primgrasp.poses import quat_to_matrix, transform
 from primgrasp.quality import object_max_radius
+from primgrasp.scene_record import WorkcellRecord
 
 if TYPE_CHECKING:
     from primgrasp.results import Grasp, PlanResult
@@ -59,19 +59,17 @@ def object_mesh(result: PlanResult, results_path: str | Path | None = None) -> t
     recorded. Raises ``primgrasp.scene.SceneError`` when the file cannot be read."""
     from primgrasp.scene import SceneError
 
-    obj = result.scene.get("object", {})
-    spec = obj.get("mesh")
-    if not isinstance(spec, str) or not spec:
+    obj = result.scene.object
+    if not obj.mesh:
         raise SceneError("results: scene.object.mesh: missing; cannot draw the object")
     base = str(Path(results_path).resolve().parent) if results_path else None
-    return _cached_mesh(spec, float(obj.get("scale", 1.0)), base).copy()
+    scale = 1.0 if obj.scale is None else float(obj.scale)
+    return _cached_mesh(obj.mesh, scale, base).copy()
 
 
 def object_color(result: PlanResult) -> RGB:
     """The object's display colour, from its material."""
-    return MATERIAL_COLORS.get(
-        result.scene.get("object", {}).get("material", ""), DEFAULT_OBJECT_COLOR
-    )
+    return MATERIAL_COLORS.get(result.scene.object.material or "", DEFAULT_OBJECT_COLOR)
 
 
 def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -87,10 +85,11 @@ def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     )
 
 
-def workcell_record(result: PlanResult) -> Mapping[str, Any]:
-    """The results' ``scene.workcell`` record (empty when the plan had none)."""
-    w = result.scene.get("workcell")
-    return w if isinstance(w, Mapping) else {}
+def workcell_record(result: PlanResult) -> WorkcellRecord:
+    """The results' ``scene.workcell`` record (the isolated setting's when the plan had none:
+    the identity pose, no obstacle, no arm)."""
+    w = result.scene.workcell
+    return w if w is not None else WorkcellRecord()
 
 
 def world_to_object(
@@ -98,41 +97,22 @@ def world_to_object(
 ) -> tuple[np.ndarray, np.ndarray]:
     """A world pose (position (3,) m, wxyz) in the object frame, through the inverse of the
     workcell's object pose (identity without a workcell)."""
-    p_o, q_o = record_pose(workcell_record(result).get("object_pose"))
+    pose = workcell_record(result).object_pose
+    p_o, q_o = np.asarray(pose.position, np.float64), np.asarray(pose.wxyz, np.float64)
     q_inv = np.array([q_o[0], -q_o[1], -q_o[2], -q_o[3]]) / np.dot(q_o, q_o)
     p = quat_to_matrix(q_o).T @ (np.asarray(position, dtype=np.float64) - p_o)
     return p, _qmul(q_inv, np.asarray(wxyz, dtype=np.float64))
 
 
-def obstacle_parts(result: PlanResult, results_path: str | Path | None = None) -> list[Part]:
+def obstacle_parts(result: PlanResult) -> list[Part]:
     """The workcell's obstacles and table in the object frame (none without a workcell)."""
-    base = Path(results_path).resolve().parent if results_path else None
-    raw = workcell_record(result).get("obstacles") or []
     parts: list[Part] = []
-    for i, e in enumerate(raw if isinstance(raw, Sequence) else []):
-        if not isinstance(e, Mapping):
-            warnings.warn(f"scene.workcell.obstacles[{i}]: not a mapping; not drawn", stacklevel=2)
-            continue
-        kind = str(e.get("kind", "obstacle"))
-        name = str(e.get("name", f"obstacle{i}"))
-        try:
-            if "vertices" in e and "faces" in e:
-                v = np.asarray(e["vertices"], dtype=np.float64).reshape(-1, 3)
-                f = np.asarray(e["faces"], dtype=np.int64).reshape(-1, 3)
-            elif "mesh" in e:
-                m = _resolve_mesh(str(e["mesh"]), float(e.get("scale", 1.0)), base)
-                v, f = np.asarray(m.vertices), np.asarray(m.faces, dtype=np.int64)
-            else:
-                m = primitive_mesh({**e, "pose": None})
-                v, f = np.asarray(m.vertices), np.asarray(m.faces, dtype=np.int64)
-            pos, q = world_to_object(result, *record_pose(e.get("pose")))
-            v = transform(v, pos, q)
-        except Exception as ex:  # a later schema may add forms this version cannot read
-            warnings.warn(f"scene.workcell.obstacles[{i}] ({name}): not drawn: {ex}", stacklevel=2)
-            continue
-        default = OBSTACLE_COLORS["table" if kind == "table" else "obstacle"]
-        color = tuple(int(x) for x in e.get("color", default))[:3]
-        parts.append(Part(f"obstacles/{name}", "obstacle", v, f, color))  # type: ignore[arg-type]
+    for e in workcell_record(result).obstacles:
+        v = np.asarray(e.vertices, dtype=np.float64).reshape(-1, 3)
+        f = np.asarray(e.faces, dtype=np.int64).reshape(-1, 3)
+        pos, q = world_to_object(result, e.pose.position, e.pose.wxyz)
+        color = OBSTACLE_COLORS["table" if e.kind == "table" else "obstacle"]
+        parts.append(Part(f"obstacles/{e.name}", "obstacle", transform(v, pos, q), f, color))
     return parts
 
 
@@ -148,16 +128,16 @@ def arm_links(
 ) -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
     """The arm's links at a grasp, in the object frame: (name, vertices (n, 3) m and faces in
     the link frame, position (3,), wxyz (4,)). Empty without an arm or arm joints."""
-    arm = workcell_record(result).get("arm")
+    arm = result.scene.arm
     q = None if grasp is None else grasp.arm_joints
-    if not isinstance(arm, Mapping) or q is None:
+    if arm is None or q is None:
         return []
 
     from primgrasp.arms import arm_model
 
-    bp, bq = record_pose(arm.get("base"))
     try:
-        links = _core.arm_links(arm_model(arm), list(bp), list(bq), list(q))
+        base = arm.base
+        links = _core.arm_links(arm_model(arm), list(base.position), list(base.wxyz), list(q))
     except Exception as ex:  # an arm this version does not know
         warnings.warn(f"scene.workcell.arm: not drawn: {ex}", stacklevel=2)
         return []
@@ -210,16 +190,12 @@ def scene_model(
     """Build the static scene of a result (loads the object mesh unless ``mesh`` is given;
     ``hand``: the plan's :class:`primgrasp.hands.Hand`, if at hand, see :func:`hand_model`)."""
     m = mesh if mesh is not None else object_mesh(result, results_path)
-    obj = result.scene.get("object", {})
-    cog = np.asarray(obj.get("cog", m.centroid), dtype=np.float64)
+    obj = result.scene.object
+    cog = np.asarray(m.centroid if obj.cog is None else obj.cog, dtype=np.float64)
     prims = []
-    for i, p in enumerate(obj.get("primitives", [])):
-        try:
-            pm = primitive_mesh(p)
-        except (KeyError, TypeError, ValueError) as e:
-            warnings.warn(f"scene.object.primitives[{i}]: not drawn: {e}", stacklevel=2)
-            continue
-        color = PRIMITIVE_COLORS.get(p.get("type", ""), (200, 100, 200))
+    for i, p in enumerate(obj.primitives or ()):
+        pm = primitive_mesh(p.to_dict())
+        color = PRIMITIVE_COLORS.get(p.type, (200, 100, 200))
         prims.append(
             Part(
                 f"primitives/{i}",
@@ -240,7 +216,7 @@ def scene_model(
     return SceneModel(
         part,
         prims,
-        obstacle_parts(result, results_path),
+        obstacle_parts(result),
         cog,
         object_max_radius(m.vertices, cog),
         m,

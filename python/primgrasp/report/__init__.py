@@ -154,7 +154,7 @@ def build_report(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     scene = drawing.scene_model(result, results_path, mesh)
-    name = str(result.scene.get("object", {}).get("name", "object"))
+    name = result.scene.object.name or "object"
     files = ReportFiles(out / "index.html")
     images: list[tuple[str, str, bytes]] = []
 
@@ -290,7 +290,7 @@ def build_report(
 
     stamp = _dt.datetime.now().strftime("%Y-%m-%d %H:%M")
     subtitle = (
-        f"{result.scene.get('source', '')}  |  primgrasp {__version__}  |  {stamp}  |  "
+        f"{result.scene.source or ''}  |  primgrasp {__version__}  |  {stamp}  |  "
         "Miller et al., Automatic Grasp Planning Using Shape Primitives (ICRA 2003)"
     )
     doc = page.page(

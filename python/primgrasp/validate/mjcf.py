@@ -32,6 +32,7 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from primgrasp.scene_record import LinkRecord
 from primgrasp.validate.kinematics import Tree
 from primgrasp.validate.protocol import Protocol
 
@@ -96,7 +97,7 @@ def _geom(piece: Mapping[str, Any], name: str, attrs: str) -> tuple[str, str]:
 
 def scene_xml(
     tree: Tree,
-    links: Sequence[Mapping[str, Any]],
+    links: Sequence[LinkRecord],
     link_friction: Mapping[str, float],
     obj: ObjectBody,
     protocol: Protocol,
@@ -106,7 +107,7 @@ def scene_xml(
 ) -> str:
     """The MJCF text of the validation scene (``state``: with that grasp's keyframe)."""
     p = protocol
-    pieces = {str(link["name"]): list(link.get("pieces") or []) for link in links}
+    pieces = {link.name: list(link.pieces) for link in links}
     assets: list[str] = []
 
     def link_geoms(link: str, indent: str) -> list[str]:

@@ -19,6 +19,7 @@ import trimesh
 
 from primgrasp.hands.spec import quat_to_matrix
 from primgrasp.results import Grasp, PlanResult
+from primgrasp.scene_record import HandRecord, LinkRecord
 from primgrasp.validate.friction import friction_table, pair_friction
 from primgrasp.validate.kinematics import Tree, hand_tree
 from primgrasp.validate.mjcf import GraspState, ObjectBody, scene_xml
@@ -52,7 +53,7 @@ class Setup:
     per link, the ``object``, the ``xml`` (no grasp), the protocol and the compiled hand."""
 
     tree: Tree
-    links: tuple[dict[str, Any], ...]
+    links: tuple[LinkRecord, ...]
     link_friction: dict[str, float]
     object: ObjectBody
     protocol: Protocol
@@ -144,21 +145,20 @@ def setup_for(
     from primgrasp.drawing import hand_model, object_mesh
 
     scene = result.scene
-    o = scene.get("object", {})
+    o = scene.object
     mesh = object_mesh(result, results_path)
-    mass = float(o.get("mass") or 0.0)
+    mass = float(o.mass or 0.0)
     if not mass > 0:
         raise ValueError("results: scene.object.mass: expected a mass > 0 kg to simulate")
-    cog = tuple(float(x) for x in o.get("cog", mesh.center_mass))
+    cog = tuple(float(x) for x in (mesh.center_mass if o.cog is None else o.cog))
     hand = hand_model(result).hand
-    rec = scene.get("hand") if isinstance(scene.get("hand"), dict) else {}
-    tree = hand_tree(hand, rec.get("joint_frames"))
-    links = tuple(rec.get("links") or hand.describe()["links"])
-    table = friction_table(scene.get("friction") or ())
-    material = str(o.get("material", "plastic"))
+    rec = scene.hand or HandRecord()
+    tree = hand_tree(hand, rec.joint_frames)
+    links = rec.links or HandRecord.from_dict(hand.describe()).links or ()
+    table = friction_table(scene.friction or ())
+    material = o.material or "plastic"
     friction = {
-        str(link["name"]): pair_friction(table, str(link.get("material") or "plastic"), material)
-        for link in links
+        link.name: pair_friction(table, link.material or "plastic", material) for link in links
     }
     obj = ObjectBody(convex_pieces(mesh), mass, cog, object_inertia(mesh, mass), material)  # type: ignore[arg-type]
     xml = scene_xml(tree, links, friction, obj, protocol)

@@ -431,7 +431,7 @@ class GraspViewer:
 
     def _summary_text(self) -> str:
         s = self.result.summary
-        name = self.result.scene.get("object", {}).get("name", "object")
+        name = self.result.scene.object.name or "object"
         per = s.seconds_per_force_closure
         per_s = f"{per * 1e3:.2f} ms" if per is not None else "-"
         lines = [

@@ -64,7 +64,7 @@ def reach_frames(
     after it; the object rides on the palm from the lift on."""
     from primgrasp import _core
     from primgrasp.arms import arm_model
-    from primgrasp.drawing import hand_model, record_pose, workcell_record, world_to_object
+    from primgrasp.drawing import hand_model, world_to_object
     from primgrasp.reach import checker_for
 
     rec = grasp.reach
@@ -78,8 +78,9 @@ def reach_frames(
     hand = hand_model(result).hand
     cand = result.candidates[grasp.candidate]
     open_joints = dict(hand.core.preshape_joints(hand.core.preshape_used(cand.preshape)))
-    arm = workcell_record(result).get("arm") or {}
-    bp, bq = record_pose(arm.get("base"))
+    arm = result.scene.arm
+    assert arm is not None  # (checker_for refuses a scene without an arm)
+    bp, bq = np.asarray(arm.base.position, np.float64), np.asarray(arm.base.wxyz, np.float64)
     model = arm_model(arm)
     grasp_palm: Pose = (tuple(grasp.position), tuple(grasp.wxyz))
     obj_in_palm = _inv(grasp_palm)
