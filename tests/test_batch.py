@@ -248,6 +248,29 @@ def test_fitted_mesh_and_payload_in_process(tmp_path: Path) -> None:
     assert "timeout" in t.row["error"] and t.grasps.num_rows == 0
 
 
+def test_a_results_file_records_the_driver_paths_and_its_batch_key(tmp_path: Path) -> None:
+    """The scene record names the input scene file; a scene of a built-in object keeps its
+    example:NAME mesh; the ``batch`` key is kept when the file is read and written again."""
+    import json
+
+    from primgrasp.batch import BatchSettings, plan_object
+    from primgrasp.results import from_dict
+
+    scene = tmp_path / "mug.yaml"
+    scene.write_text("object: {example: mug}\n")
+    (task,) = expand_inputs([scene])
+    s = BatchSettings(**BATCH_SETTINGS, results=True)
+    out = plan_object(task, s, s.key())
+    assert out.row["error"] is None and out.results_json is not None
+    doc = json.loads(out.results_json)
+    assert doc["scene"]["source"] == str(scene.resolve())
+    assert doc["scene"]["object"]["mesh"] == "example:mug"
+    assert doc["batch"] == {"object_id": task.object_id, "settings_key": s.key()}
+    back = from_dict(json.loads(out.results_json))
+    assert back.extra == {"batch": doc["batch"]}
+    assert json.dumps(back.to_dict(), indent=1) == out.results_json
+
+
 def test_validate_columns_are_pg_validate_verdicts(tmp_path: Path, batch_inputs: list[str]) -> None:
     """A validated batch's rows carry, per grasp, the verdict pg.validate gives the same plan
     (held, margin and each push's numbers), in rank order; the frames stay out of the table."""

@@ -13,7 +13,8 @@ import json
 import os
 import re
 import tempfile
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +27,7 @@ from primgrasp.typed import OUTCOMES
 __all__ = [
     "SCHEMA_VERSION",
     "TMP_SUFFIX",
+    "TOP_LEVEL_KEYS",
     "UNIT_TOL",
     "CandidateResult",
     "Contact",
@@ -188,6 +190,9 @@ class PlanResult:
     """The reach planner's summary (``primgrasp.reach``): ``settings``, ``tried``, ``found``,
     ``no_path``, ``median_planning_time`` s, ``median_length`` rad, ``seconds``; None when not
     planned."""
+    extra: Mapping[str, Any] = field(default_factory=dict)
+    """Top-level keys of a results file that are not the schema's (a batch's ``batch``:
+    ``object_id``, ``settings_key``), kept as read and written back after the others."""
 
     def to_dict(self) -> dict[str, Any]:
         """The whole result in the versioned JSON schema."""
@@ -215,6 +220,7 @@ class PlanResult:
             **({} if self.reach is None else {"reach": self.reach}),
             "grasps": [g.to_dict() for g in self.grasps],
             "candidates": [c.to_dict() for c in self.candidates],
+            **self.extra,
         }
 
     def save(self, path: str | Path) -> None:
@@ -525,7 +531,20 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
         rm = ck.mapping(reach, "reach")
         for key in ("tried", "found", "no_path"):
             ck.count(ck.field(rm, key, "reach"), f"reach.{key}")
-    return PlanResult(tuple(grasps), tuple(cands), summary, scene, validation, reach)
+    extra = {k: v for k, v in top.items() if k not in TOP_LEVEL_KEYS}
+    return PlanResult(tuple(grasps), tuple(cands), summary, scene, validation, reach, extra)
+
+
+#: The schema's top-level keys (any other is kept in ``PlanResult.extra``).
+TOP_LEVEL_KEYS = (
+    "schema_version",
+    "summary",
+    "scene",
+    "validation",
+    "reach",
+    "grasps",
+    "candidates",
+)
 
 
 def _held(g: Grasp) -> bool:

@@ -252,8 +252,8 @@ def plan_object(task: ObjectTask, settings: BatchSettings, key: str) -> ObjectOu
             result = dataclasses.replace(result, scene=dataclasses.replace(rec, source=task.path))
             grasps = grasp_table(result, task, key, hand.name, settings.quality, verdicts)
             if settings.results:
-                doc = result.to_dict()
-                doc["batch"] = {"object_id": task.object_id, "settings_key": key}
+                batch = {"batch": {"object_id": task.object_id, "settings_key": key}}
+                doc = dataclasses.replace(result, extra=batch).to_dict()
                 results_json = json.dumps(doc, indent=1)
     except Exception as e:  # recorded as the object's error, with its stage: the batch goes on
         text = " ".join(str(e).split()) or type(e).__name__
