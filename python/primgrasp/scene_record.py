@@ -361,7 +361,7 @@ class ObstacleRecord(_Record):
         for i, f in enumerate(faces):
             w = f"{where}.faces[{i}]"
             if not isinstance(f, list) or len(f) != 3:
-                raise ck.fail(w, "expected 3 vertex indices")
+                raise ck.fail(w, f"expected a list of 3 vertex indices, got {excerpt(f)}")
             for j in f:
                 if ck.count(j, w) >= len(vertices):
                     raise ck.fail(w, f"expected vertex indices 0..{len(vertices) - 1}, got {j}")
@@ -561,7 +561,8 @@ class SceneRecord(_Record):
             for i, f in enumerate(ck.seq(friction, w)):
                 if not isinstance(f, list) or len(f) != 3:
                     raise ck.fail(
-                        f"{w}[{i}]", "expected [material, material, friction coefficient]"
+                        f"{w}[{i}]",
+                        f"expected [material, material, friction coefficient], got {excerpt(f)}",
                     )
                 ck.text(f[0], f"{w}[{i}][0]")
                 ck.text(f[1], f"{w}[{i}][1]")
