@@ -10,19 +10,37 @@ from __future__ import annotations
 import gc
 import glob
 import json
-import math
 import os
 import re
 import tempfile
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from primgrasp.errors import ResultsError
 from primgrasp.excerpt import clip, excerpt
-from primgrasp.quality import MEASURES
-from primgrasp.scene import CONVENTIONS
-from primgrasp.typed import MAX_FRICTION_EDGES, MIN_FRICTION_EDGES, OUTCOMES
+from primgrasp.record_check import UNIT_TOL, RecordCheck
+from primgrasp.scene_record import SceneRecord
+from primgrasp.typed import OUTCOMES
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "TMP_SUFFIX",
+    "TOP_LEVEL_KEYS",
+    "UNIT_TOL",
+    "CandidateResult",
+    "Contact",
+    "Grasp",
+    "PlanResult",
+    "PlanSummary",
+    "ResultsError",
+    "from_core",
+    "from_dict",
+    "load_results",
+    "remove_stale_temporaries",
+    "write_json_atomic",
+]
 
 SCHEMA_VERSION = 1
 
@@ -158,12 +176,13 @@ class PlanSummary:
 @dataclass(frozen=True)
 class PlanResult:
     """The result of a plan: ranked force-closure ``grasps`` (best first), every candidate with
-    its outcome, the summary, and a description of the scene (object, primitives, hand)."""
+    its outcome, the summary, and the ``scene`` as planned (object, primitives, hand, workcell,
+    planner settings: :class:`primgrasp.scene_record.SceneRecord`)."""
 
     grasps: tuple[Grasp, ...]
     candidates: tuple[CandidateResult, ...]
     summary: PlanSummary
-    scene: dict[str, Any]
+    scene: SceneRecord
     validation: dict[str, Any] | None = None
     """The physics check of the grasps (``primgrasp.validate``): ``protocol`` (every
     parameter), ``validated``, ``held``, ``pass_rate``, ``seconds``; None when not validated."""
@@ -171,6 +190,9 @@ class PlanResult:
     """The reach planner's summary (``primgrasp.reach``): ``settings``, ``tried``, ``found``,
     ``no_path``, ``median_planning_time`` s, ``median_length`` rad, ``seconds``; None when not
     planned."""
+    extra: Mapping[str, Any] = field(default_factory=dict)
+    """Top-level keys of a results file that are not the schema's (a batch's ``batch``:
+    ``object_id``, ``settings_key``), kept as read and written back after the others."""
 
     def to_dict(self) -> dict[str, Any]:
         """The whole result in the versioned JSON schema."""
@@ -193,11 +215,12 @@ class PlanResult:
                 "sized_rescued": s.sized_rescued,
                 **passed,
             },
-            "scene": self.scene,
+            "scene": self.scene.to_dict(),
             **({} if v is None else {"validation": v}),
             **({} if self.reach is None else {"reach": self.reach}),
             "grasps": [g.to_dict() for g in self.grasps],
             "candidates": [c.to_dict() for c in self.candidates],
+            **self.extra,
         }
 
     def save(self, path: str | Path) -> None:
@@ -253,8 +276,8 @@ def _candidate_from(c: dict[str, Any], i: int) -> CandidateResult:
     )
 
 
-def from_core(raw: dict[str, Any], scene: dict[str, Any]) -> PlanResult:
-    """Build a PlanResult from the dict the compiled core returns."""
+def from_core(raw: dict[str, Any], scene: SceneRecord) -> PlanResult:
+    """Build a PlanResult from the dict the compiled core returns and the scene's record."""
     cands = [_candidate_from(c, i) for i, c in enumerate(raw["candidates"])]
     grasps = tuple(cands[i].grasp for i in raw["ranking"] if cands[i].grasp is not None)
     s = raw["summary"]
@@ -269,78 +292,12 @@ def from_core(raw: dict[str, Any], scene: dict[str, Any]) -> PlanResult:
     return PlanResult(grasps, tuple(cands), summary, scene)
 
 
-class _Check:
+class _Check(RecordCheck):
     """Field-precise validation of a results document: every error is one line naming the file
     and the field (``results.json: grasps[0].contacts[1].point: expected 3 finite numbers``)."""
 
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, where: str, msg: str) -> ResultsError:
-        return ResultsError(f"{self.source}: {where}: {msg}")
-
-    def mapping(self, d: Any, where: str) -> dict[str, Any]:
-        if not isinstance(d, dict):
-            raise self.fail(where, f"expected an object, got {_kind(d)}")
-        return d
-
-    def field(self, d: dict[str, Any], key: str, where: str) -> Any:
-        if key not in d:
-            raise self.fail(f"{where}.{key}" if where else key, "required")
-        return d[key]
-
-    def seq(self, v: Any, where: str) -> list[Any]:
-        if not isinstance(v, list):
-            raise self.fail(where, f"expected a list, got {_kind(v)}")
-        return v
-
-    def number(self, v: Any, where: str, *, low: float | None = None, above: bool = False) -> float:
-        if isinstance(v, bool) or not isinstance(v, int | float):
-            raise self.fail(where, f"expected a number, got {excerpt(v)}")
-        try:
-            x = float(v)
-        except OverflowError:
-            x = math.inf
-        if not math.isfinite(x):
-            raise self.fail(where, f"expected a finite number, got {excerpt(v)}")
-        if low is not None and (x <= low if above else x < low):
-            raise self.fail(where, f"expected a number {'>' if above else '>='} {low:g}, got {x:g}")
-        return x
-
-    def count(self, v: Any, where: str) -> int:
-        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
-            raise self.fail(where, f"expected a count (an integer >= 0), got {excerpt(v)}")
-        return v
-
-    def text(self, v: Any, where: str) -> str:
-        if not isinstance(v, str):
-            raise self.fail(where, f"expected a string, got {excerpt(v)}")
-        return v
-
-    def vector(self, v: Any, n: int, where: str) -> tuple[float, ...]:
-        if not isinstance(v, list) or len(v) != n:
-            raise self.fail(where, f"expected a list of {n} finite numbers, got {excerpt(v)}")
-        return tuple(self.number(x, f"{where}[{i}]") for i, x in enumerate(v))
-
-    def unit(self, v: Any, n: int, where: str) -> tuple[float, ...]:
-        u = self.vector(v, n, where)
-        norm = math.sqrt(sum(x * x for x in u))
-        if abs(norm - 1.0) > UNIT_TOL:
-            what = "a unit quaternion (w, x, y, z)" if n == 4 else "a unit vector"
-            raise self.fail(
-                where, f"expected {what}, norm within {UNIT_TOL:g} of 1, got {norm:.6g}"
-            )
-        return u
-
     def outcome(self, v: Any, where: str) -> str:
-        if not isinstance(v, str) or v not in OUTCOMES:
-            raise self.fail(where, f"expected one of {', '.join(OUTCOMES)}, got {excerpt(v)}")
-        return v
-
-    def pose(self, v: Any, where: str) -> tuple[tuple[float, ...], tuple[float, ...]]:
-        m = self.mapping(v, where)
-        pos = self.vector(self.field(m, "position", where), 3, f"{where}.position")
-        return pos, self.unit(self.field(m, "wxyz", where), 4, f"{where}.wxyz")
+        return self.one_of(v, OUTCOMES, where)
 
     def grasp(
         self, d: Any, where: str, index: int, outcome: str, backoff: int, *, ranked: bool = True
@@ -399,11 +356,6 @@ class _Check:
             reach=reach,
             preshape_aperture=self.aperture(g, where),
         )
-
-    def flag(self, v: Any, where: str) -> bool:
-        if not isinstance(v, bool):
-            raise self.fail(where, f"expected true or false, got {excerpt(v)}")
-        return v
 
     def aperture(self, m: dict[str, Any], where: str) -> float | None:
         """An optional ``preshape_aperture``: None, or metres > 0."""
@@ -513,55 +465,6 @@ class _Check:
             preshape_aperture=self.aperture(c, where),
         )
 
-    def scene(self, d: Any) -> dict[str, Any]:
-        """The recorded scene: kept as it is, with the fields readers compute from checked."""
-        scene = self.mapping(d, "scene")
-        o = self.mapping(scene.get("object", {}), "scene.object")
-        for key in ("name", "mesh", "material", "source"):
-            if key in o:
-                self.text(o[key], f"scene.object.{key}")
-        if "scale" in o:
-            self.number(o["scale"], "scene.object.scale", low=0.0, above=True)
-        if "cog" in o:
-            self.vector(o["cog"], 3, "scene.object.cog")
-        if "max_radius" in o:
-            self.number(o["max_radius"], "scene.object.max_radius", low=0.0, above=True)
-        if "primitives" in o:
-            self.seq(o["primitives"], "scene.object.primitives")
-        planner = self.mapping(scene.get("planner", {}), "scene.planner")
-        if "friction_edges" in planner:
-            e = planner["friction_edges"]
-            ok = isinstance(e, int) and not isinstance(e, bool)
-            if not (ok and MIN_FRICTION_EDGES <= e <= MAX_FRICTION_EDGES):
-                raise self.fail(
-                    "scene.planner.friction_edges",
-                    f"expected an integer {MIN_FRICTION_EDGES} to {MAX_FRICTION_EDGES},"
-                    f" got {excerpt(e)}",
-                )
-        conv = planner.get("conventions")
-        if conv is not None and (not isinstance(conv, str) or conv not in CONVENTIONS):
-            raise self.fail(
-                "scene.planner.conventions",
-                f"expected one of {', '.join(CONVENTIONS)}, got {excerpt(conv)}",
-            )
-        for where, m in (
-            ("scene.quality", scene.get("quality")),
-            ("scene.planner.quality", planner.get("quality")),
-        ):
-            if m is not None and (not isinstance(m, str) or m not in MEASURES):
-                raise self.fail(where, f"expected one of {', '.join(MEASURES)}, got {excerpt(m)}")
-        if "workcell" in scene and scene["workcell"] is not None:
-            self.mapping(scene["workcell"], "scene.workcell")
-        return scene
-
-
-def _kind(v: Any) -> str:
-    return {dict: "an object", list: "a list", str: "a string"}.get(type(v), excerpt(v))
-
-
-#: How far from 1 the norm of a recorded unit vector or quaternion may be.
-UNIT_TOL: float = 1e-3
-
 
 def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
     """Parse and validate a results document written by ``PlanResult.to_dict``.
@@ -617,7 +520,7 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
         ck.count(s.get("sized_rescued", 0), "summary.sized_rescued"),
         ck.flag(s.get("sized_tried", False), "summary.sized_tried"),
     )
-    scene = ck.scene(top.get("scene", {}))
+    scene = SceneRecord.from_dict(top.get("scene", {}), check=ck)
     if validation is not None:
         vm = ck.mapping(validation, "validation")
         ck.mapping(ck.field(vm, "protocol", "validation"), "validation.protocol")
@@ -628,7 +531,20 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
         rm = ck.mapping(reach, "reach")
         for key in ("tried", "found", "no_path"):
             ck.count(ck.field(rm, key, "reach"), f"reach.{key}")
-    return PlanResult(tuple(grasps), tuple(cands), summary, scene, validation, reach)
+    extra = {k: v for k, v in top.items() if k not in TOP_LEVEL_KEYS}
+    return PlanResult(tuple(grasps), tuple(cands), summary, scene, validation, reach, extra)
+
+
+#: The schema's top-level keys (any other is kept in ``PlanResult.extra``).
+TOP_LEVEL_KEYS = (
+    "schema_version",
+    "summary",
+    "scene",
+    "validation",
+    "reach",
+    "grasps",
+    "candidates",
+)
 
 
 def _held(g: Grasp) -> bool:
