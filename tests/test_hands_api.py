@@ -13,17 +13,20 @@ import primgrasp as pg
 from primgrasp.hands import HandError
 from primgrasp.scene import SceneError, scene_from_dict
 
-# The Barrett's plans before the hand became data (commit ff06eb1, one thread): tested,
-# force-closure, and the best grasp's candidate, quality and palm position (m).
+# The Barrett's plans (one thread): tested, force-closure, and the best grasp's candidate,
+# quality and palm position (m). Pinned before the hand became data (commit ff06eb1); the
+# qualities of the mug's and the airplane's best grasps re-pinned when closing got a larger
+# clearance bound in hollows of the body, which moves where fingers stop within the 0.1 mm gap
+# (bench/README.md, "Closing, step 2": the same counts, candidates and positions).
 BARRETT_PINS = {
-    "mug": (68, 46, 20, 0.18661298719188354, (0.0, 0.05869509120052624, 0.0)),
+    "mug": (68, 46, 20, 0.1866015049671521, (0.0, 0.05869509120052624, 0.0)),
     "phone": (52, 32, 25, 0.11516637778266918, (0.0, 0.00021812545236535308, -0.05551648461056055)),
     "flask": (128, 36, 8, 0.045619101988979095, (-0.06966089672886756, 0.0, -0.06777899694102199)),
     "airplane": (
         88,
         29,
         1,
-        0.016653306745038367,
+        0.01666267144369956,
         (0.17710000004385912, 0.0, -0.014082153503683793),
     ),
 }

@@ -130,6 +130,12 @@ impl World {
     /// conservative advancement cheap. The polytope used is the body's 26-DOP (see
     /// `dop26_vertices`): it contains the hull, so the bound still holds, and its few vertices
     /// keep each support-point search short.
+    ///
+    /// A piece in a hollow of a body (inside its 26-DOP, but with no triangle within
+    /// `exact_below`: in a mug, between an airplane's wings) would otherwise get `exact_below`
+    /// itself, and closing would move it by that much per round. There the BVH's boxes give a
+    /// larger bound instead (`node_bound`, up to four margins): every triangle lies in a box,
+    /// so the smallest gap between the piece's box and a cut of the tree bounds them all.
     pub fn clearance(&self, link: &Link, pose: &Pose, exact_below: f64) -> Clearance {
         let mut best = Clearance { distance: f64::INFINITY, body: None, witness: None };
         for p in &link.pieces {
@@ -155,10 +161,20 @@ impl World {
                     d = match b.shape.as_trimesh() {
                         Some(mesh) => {
                             let (cp, dist) = distance_piece_mesh(&pp, p.shape.as_ref(), &b.pose, mesh, &b.triangle_normals(mesh), exact_below);
-                            if let ClosestPoints::WithinMargin(a, c) = cp {
-                                witness = Some((a, c));
+                            match cp {
+                                ClosestPoints::WithinMargin(a, c) => {
+                                    witness = Some((a, c));
+                                    dist
+                                }
+                                // Nothing within the margin, where the hull's bound is no help
+                                // (the piece is in a hollow of the body): the mesh's BVH boxes
+                                // give a lower bound farther out.
+                                ClosestPoints::Disjoint => {
+                                    let bx = PieceBox::new(p.shape.as_ref(), &b.pose.inv_mul(&pp));
+                                    node_bound(&bx, mesh, HOLLOW_REACH * exact_below, HOLLOW_NODE * exact_below).max(dist)
+                                }
+                                ClosestPoints::Intersecting => dist,
                             }
-                            dist
                         }
                         None => match query::closest_points(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref(), exact_below) {
                             Ok(ClosestPoints::Intersecting) | Err(_) => 0.0,
@@ -248,6 +264,40 @@ impl World {
             }
         }
     }
+}
+
+/// In a hollow ([`World::clearance`]): how far out, in margins (`exact_below`), the BVH's boxes
+/// are searched for a lower bound. Chosen by measurement (bench/README.md, "Closing, step 2"):
+/// 4 against 8.
+const HOLLOW_REACH: f64 = 4.0;
+/// In a hollow: the half extent, in margins, below which a BVH box is taken whole rather than
+/// searched further. Chosen by measurement: 4 against 1, 2 and 8.
+const HOLLOW_NODE: f64 = 4.0;
+
+/// A lower bound, at most `reach`, of the distance from the piece in `bx` to the triangles of
+/// `mesh`: the smallest gap between the piece's box and the BVH boxes of a cut of the tree,
+/// descending only into boxes nearer than the bound so far and larger than `size` (half
+/// extent, m). Every triangle lies in a box of the cut, so none is nearer than the bound.
+fn node_bound(bx: &PieceBox, mesh: &TriMesh, reach: f64, size: f64) -> f64 {
+    use parry3d_f64::partitioning::TraversalAction;
+    let query = bx.query_aabb(0.0);
+    let mut lb = reach;
+    mesh.bvh().traverse(|node| {
+        let aabb = node.aabb();
+        let mut g = bx.aabb_gap(&aabb);
+        for k in 0..3 {
+            g = g.max(aabb.mins[k] - query.maxs[k]).max(query.mins[k] - aabb.maxs[k]);
+        }
+        if g >= lb {
+            TraversalAction::Prune
+        } else if node.is_leaf() || aabb.half_extents().max() <= size {
+            lb = g.max(0.0);
+            TraversalAction::Prune
+        } else {
+            TraversalAction::Continue
+        }
+    });
+    lb
 }
 
 /// A certified lower bound of the distance between two convex shapes (0 when they overlap):
