@@ -3,19 +3,22 @@
 Every error is one ``ResultsError`` line naming the file and the field, with what was expected
 and an excerpt of what was found (``results.json: grasps[0].contacts[1].point: expected a list
 of 3 finite numbers, got [0, 0]``). The results loader (:mod:`primgrasp.results`) and the scene
-records (:mod:`primgrasp.scene_record`) read through one :class:`RecordCheck`.
+records (:mod:`primgrasp.scene_record`, :mod:`primgrasp.validation_record`,
+:mod:`primgrasp.reach_record`) read through one :class:`RecordCheck`; :class:`Record` is
+their common JSON form (fields in the schema's order, unknown keys kept in ``extra``).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import Any
+from collections.abc import Mapping, Sequence
+from dataclasses import fields
+from typing import Any, ClassVar
 
 from primgrasp.errors import ResultsError
 from primgrasp.excerpt import excerpt
 
-__all__ = ["UNIT_TOL", "RecordCheck"]
+__all__ = ["UNIT_TOL", "Record", "RecordCheck", "checker", "json_form"]
 
 #: How far from 1 the norm of a recorded unit vector or quaternion may be.
 UNIT_TOL: float = 1e-3
@@ -118,3 +121,51 @@ class RecordCheck:
         m = self.mapping(v, where)
         pos = self.vector(self.field(m, "position", where), 3, f"{where}.position")
         return pos, self.unit(self.field(m, "wxyz", where), 4, f"{where}.wxyz")
+
+
+def checker(check: RecordCheck | None) -> RecordCheck:
+    """``check``, or one naming the document ``<dict>`` (a record read on its own)."""
+    return check if check is not None else RecordCheck("<dict>")
+
+
+def json_form(v: Any) -> Any:
+    """A recorded value in its JSON form: a record (anything with ``to_dict``) by its
+    ``to_dict``, a tuple as a list and a mapping as a dict (of JSON forms), anything else as
+    it is."""
+    if hasattr(v, "to_dict"):
+        return v.to_dict()
+    if isinstance(v, tuple | list):
+        return [json_form(x) for x in v]
+    if isinstance(v, Mapping):
+        return {k: json_form(x) for k, x in v.items()}
+    return v
+
+
+class Record:
+    """The JSON form of a frozen record (a dataclass): its fields in their order (the
+    schema's), those not recorded (None) left out unless ``NULLABLE`` names them (then written
+    as null), then the unknown keys it was read with (``extra``)."""
+
+    NULLABLE: ClassVar[tuple[str, ...]] = ()
+    extra: Mapping[str, Any]
+
+    @classmethod
+    def schema_keys(cls) -> tuple[str, ...]:
+        """The keys this version knows, in the schema's order."""
+        return tuple(f.name for f in fields(cls) if f.name != "extra")  # type: ignore[arg-type]
+
+    @classmethod
+    def unknown_keys(cls, m: Mapping[str, Any]) -> dict[str, Any]:
+        """The keys of ``m`` this version does not know, as read."""
+        known = cls.schema_keys()
+        return {k: v for k, v in m.items() if k not in known}
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form, as results files write it."""
+        out = {}
+        for k in self.schema_keys():
+            v = getattr(self, k)
+            if v is not None or k in self.NULLABLE:
+                out[k] = json_form(v)
+        out.update(self.extra)
+        return out

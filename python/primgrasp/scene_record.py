@@ -28,13 +28,13 @@ and written back after the known ones. Units: metres, kilograms; quaternions (w,
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from primgrasp.excerpt import clip, excerpt
 from primgrasp.primitive import Primitive, Sampling
 from primgrasp.quality import MEASURES
-from primgrasp.record_check import RecordCheck
+from primgrasp.record_check import Record, RecordCheck, checker
 from primgrasp.typed import CONVENTIONS, MAX_FRICTION_EDGES, MIN_FRICTION_EDGES, PRIMITIVE_TYPES
 
 __all__ = [
@@ -56,52 +56,6 @@ Quat = tuple[float, float, float, float]
 DEFAULT_MEASURE = "epsilon_l1"
 
 
-def _check(check: RecordCheck | None) -> RecordCheck:
-    return check if check is not None else RecordCheck("<dict>")
-
-
-def _json(v: Any) -> Any:
-    """A recorded value in its JSON form: a record by its ``to_dict``, a tuple as a list (of
-    JSON forms), a mapping as a dict, anything else as it is."""
-    if isinstance(v, _Record | Pose | Primitive):
-        return v.to_dict()
-    if isinstance(v, tuple):
-        return [_json(x) for x in v]
-    if isinstance(v, Mapping):
-        return dict(v)
-    return v
-
-
-class _Record:
-    """The JSON form of a record: its fields in their order (the schema's), those not recorded
-    (None) left out unless ``NULLABLE`` names them (then written as null), then the unknown
-    keys it was read with (``extra``)."""
-
-    NULLABLE: ClassVar[tuple[str, ...]] = ()
-    extra: Mapping[str, Any]
-
-    @classmethod
-    def schema_keys(cls) -> tuple[str, ...]:
-        """The keys this version knows, in the schema's order."""
-        return tuple(f.name for f in fields(cls) if f.name != "extra")  # type: ignore[arg-type]
-
-    @classmethod
-    def unknown_keys(cls, m: Mapping[str, Any]) -> dict[str, Any]:
-        """The keys of ``m`` this version does not know, as read."""
-        known = cls.schema_keys()
-        return {k: v for k, v in m.items() if k not in known}
-
-    def to_dict(self) -> dict[str, Any]:
-        """The JSON form, as results files write it."""
-        out = {}
-        for k in self.schema_keys():
-            v = getattr(self, k)
-            if v is not None or k in self.NULLABLE:
-                out[k] = _json(v)
-        out.update(self.extra)
-        return out
-
-
 @dataclass(frozen=True)
 class Pose:
     """A pose: ``position`` (3,) m and unit quaternion ``wxyz``; JSON ``{position, wxyz}``."""
@@ -115,7 +69,7 @@ class Pose:
     @classmethod
     def from_dict(cls, d: Any, *, check: RecordCheck | None = None, where: str = "pose") -> Pose:
         """Both keys required, the quaternion of unit norm (``record_check.UNIT_TOL``)."""
-        ck = _check(check)
+        ck = checker(check)
         ck.pose(d, where)
         return cls(tuple(d["position"]), tuple(d["wxyz"]))  # type: ignore[arg-type]
 
@@ -167,7 +121,7 @@ def _primitive(ck: RecordCheck, d: Any, where: str) -> Primitive:
 
 
 @dataclass(frozen=True)
-class ObjectRecord(_Record):
+class ObjectRecord(Record):
     """The object as planned: ``name``; ``mesh``, ``example:NAME`` or the mesh file's path
     (absolute, or relative to the results file's folder or the working directory), scaled by
     ``scale``; ``material`` (the friction table's name); ``mass`` (kg); ``cog`` (3,) m, the
@@ -191,7 +145,7 @@ class ObjectRecord(_Record):
     def from_dict(
         cls, d: Any, *, check: RecordCheck | None = None, where: str = "scene.object"
     ) -> ObjectRecord:
-        ck = _check(check)
+        ck = checker(check)
         o = ck.mapping(d, where)
         for key in ("name", "mesh", "material", "source", "cog_source"):
             if o.get(key) is not None:
@@ -226,7 +180,7 @@ class ObjectRecord(_Record):
 
 
 @dataclass(frozen=True)
-class LinkRecord(_Record):
+class LinkRecord(Record):
     """A hand link: its ``name``, ``material`` and collision ``pieces`` in the link frame, each
     in the hand-spec form (docs/hand-spec.md: box, sphere, capsule, cylinder or convex, with
     its ``pose``)."""
@@ -240,7 +194,7 @@ class LinkRecord(_Record):
     def from_dict(
         cls, d: Any, *, check: RecordCheck | None = None, where: str = "link"
     ) -> LinkRecord:
-        ck = _check(check)
+        ck = checker(check)
         m = ck.mapping(d, where)
         name = ck.text(ck.field(m, "name", where), f"{where}.name")
         if m.get("material") is not None:
@@ -252,7 +206,7 @@ class LinkRecord(_Record):
 
 
 @dataclass(frozen=True)
-class HandRecord(_Record):
+class HandRecord(Record):
     """The hand the plan used, as :meth:`primgrasp.hands.Hand.describe` records it: ``name``;
     ``source`` (``builtin:NAME`` or the hand file); the built-in's ``params``; ``links``; the
     ``joints``' names and ``joint_types`` (name -> ``revolute`` or ``prismatic``, moving joints
@@ -280,7 +234,7 @@ class HandRecord(_Record):
     ) -> HandRecord:
         """A hand record; a string (the oldest files: a built-in hand's name) is read as
         ``{name: ...}``."""
-        ck = _check(check)
+        ck = checker(check)
         if isinstance(d, str):
             return cls(name=d)
         m = ck.mapping(d, where)
@@ -331,7 +285,7 @@ class HandRecord(_Record):
 
 
 @dataclass(frozen=True)
-class ObstacleRecord(_Record):
+class ObstacleRecord(Record):
     """A workcell obstacle (or the table, ``kind`` ``table``), enough to redraw and re-check
     it without its file: ``name``, ``kind``, ``material``, world ``pose``, and its mesh in its
     own frame: ``vertices`` (n, 3) m and triangle ``faces`` (m, 3) (vertex indices)."""
@@ -348,7 +302,7 @@ class ObstacleRecord(_Record):
     def from_dict(
         cls, d: Any, *, check: RecordCheck | None = None, where: str = "obstacle"
     ) -> ObstacleRecord:
-        ck = _check(check)
+        ck = checker(check)
         m = ck.mapping(d, where)
         name, kind, material = (
             ck.text(ck.field(m, k, where), f"{where}.{k}") for k in ("name", "kind", "material")
@@ -377,7 +331,7 @@ class ObstacleRecord(_Record):
 
 
 @dataclass(frozen=True)
-class ArmRecord(_Record):
+class ArmRecord(Record):
     """The arm carrying the hand: its model ``name`` (a built-in arm, or a URDF arm's robot
     name), its ``base`` pose in the world, ``home`` (rad, one value per joint; None: the
     model's home), and for an arm from a URDF file its ``urdf`` path, ``flange`` link and
@@ -398,7 +352,7 @@ class ArmRecord(_Record):
     def from_dict(
         cls, d: Any, *, check: RecordCheck | None = None, where: str = "scene.workcell.arm"
     ) -> ArmRecord:
-        ck = _check(check)
+        ck = checker(check)
         m = ck.mapping(d, where)
         name = ck.text(ck.field(m, "name", where), f"{where}.name")
         base = (
@@ -422,7 +376,7 @@ class ArmRecord(_Record):
 
 
 @dataclass(frozen=True)
-class WorkcellRecord(_Record):
+class WorkcellRecord(Record):
     """The world around the object (paper section 6): the object's world pose
     (``object_pose``), the ``obstacles`` (the table among them) and the ``arm`` (None: a
     free-floating hand). Grasp poses are in the object frame; these are in the world."""
@@ -439,7 +393,7 @@ class WorkcellRecord(_Record):
         cls, d: Any, *, check: RecordCheck | None = None, where: str = "scene.workcell"
     ) -> WorkcellRecord:
         """Absent keys are the isolated setting's: the identity pose, no obstacle, no arm."""
-        ck = _check(check)
+        ck = checker(check)
         m = ck.mapping(d, where)
         pose = m.get("object_pose")
         w = f"{where}.obstacles"
@@ -459,7 +413,7 @@ class WorkcellRecord(_Record):
 
 
 @dataclass(frozen=True)
-class PlannerRecord(_Record):
+class PlannerRecord(Record):
     """Every planner setting that decides a number in the results, so that readers (gws, the
     viewer, the report) recompute the wrench space the planner scored: ``density``,
     ``conventions`` (``paper`` or ``graspit``), ``friction_edges`` (edges of each contact's
@@ -482,7 +436,7 @@ class PlannerRecord(_Record):
     def from_dict(
         cls, d: Any, *, check: RecordCheck | None = None, where: str = "scene.planner"
     ) -> PlannerRecord:
-        ck = _check(check)
+        ck = checker(check)
         m = ck.mapping(d, where)
         e = m.get("friction_edges")
         if e is not None:
@@ -508,7 +462,7 @@ class PlannerRecord(_Record):
 
 
 @dataclass(frozen=True)
-class SceneRecord(_Record):
+class SceneRecord(Record):
     """What a results file records of the scene a plan read (the module docs give the tree):
     ``source``, ``object``, ``hand``, ``friction`` (extra pairs (material, material,
     coefficient)), ``workcell``, ``quality`` (the measure) and ``planner``. None: not recorded
@@ -542,7 +496,7 @@ class SceneRecord(_Record):
         cls, d: Any, *, check: RecordCheck | None = None, where: str = "scene"
     ) -> SceneRecord:
         """Read and check a ``scene`` section; raises ResultsError naming the field."""
-        ck = _check(check)
+        ck = checker(check)
         m = ck.mapping(d, where)
         if m.get("source") is not None:
             ck.text(m["source"], f"{where}.source")
