@@ -342,21 +342,21 @@ def test_a_workcell_plan_with_the_urdf_arm_finds_reachable_grasps(planned: pg.Pl
 
 def test_reach_paths_with_the_urdf_arm(planned: pg.PlanResult, tmp_path: Path) -> None:
     result = pg.reach(planned, top=3)
-    assert result.reach is not None and result.reach["found"] >= 1
+    assert result.reach is not None and result.reach.found >= 1
     checker = checker_for(result)
     s = ReachSettings()
     vmax = np.array([3.15, 3.15, 3.15, 6.2, 6.2, 6.2])
     for g in result.grasps[:3]:
         rec = g.reach
         assert rec is not None
-        if not rec["found"]:
+        if not rec.found:
             continue
-        path = np.array(rec["path"])
+        path = np.array(rec.path)
         assert np.array_equal(path[0], HOME) and np.array_equal(path[-1], HOME)
         # collision-free at ten times the planner's resolution (phase by phase, as test_reach)
         c = result.candidates[g.candidate]
         pos, wxyz = list(g.position), list(g.wxyz)
-        q_grasp = path[rec["phases"]["approach"][1]]
+        q_grasp = path[rec.phases["approach"][1]]
         loads = {
             "to_start": checker.free_load(c.preshape),
             "approach": checker.free_load(c.preshape),
@@ -364,24 +364,24 @@ def test_reach_paths_with_the_urdf_arm(planned: pg.PlanResult, tmp_path: Path) -
             "home": checker.carry_load(c.preshape, g.joints, pos, wxyz),
         }
         for name, load in loads.items():
-            a, b = rec["phases"][name]
+            a, b = rec.phases[name]
             dense = checker.interpolate(path[a : b + 1], s.joint_step, s.palm_step)
             assert (
                 checker.first_invalid(load, dense, s.joint_step / 10, s.palm_step / 10) is None
             ), name
         # timed under the URDF's velocity limits
-        assert (np.abs(np.array(rec["velocities"])) <= vmax * (1 + 1e-6)).all()
+        assert (np.abs(np.array(rec.velocities)) <= vmax * (1 + 1e-6)).all()
     # the trajectory names the URDF's joints; the record alone rebuilds the arm
     f = tmp_path / "r.json"
     result.save(f)
     back = load_results(f)
-    rank = next(i + 1 for i, g in enumerate(back.grasps) if g.reach and g.reach["found"])
+    rank = next(i + 1 for i, g in enumerate(back.grasps) if g.reach and g.reach.found)
     assert pg.joint_trajectory(back, rank)["joint_names"] == list(MOVING)
     again = pg.reach(back, top=1).grasps[0].reach
     first = result.grasps[0].reach
     assert again is not None and first is not None
     for key in ("found", "path", "times", "velocities", "length", "duration"):
-        assert again.get(key) == first.get(key), key
+        assert getattr(again, key) == getattr(first, key), key
 
 
 def test_plan_reach_on_the_command_line(urdf: Path, tmp_path: Path) -> None:
@@ -405,7 +405,7 @@ def test_plan_reach_on_the_command_line(urdf: Path, tmp_path: Path) -> None:
     )
     assert run.exit_code == 0, run.output
     r = load_results(out)
-    assert r.reach is not None and r.reach["tried"] == 2 and r.reach["found"] >= 1
+    assert r.reach is not None and r.reach.tried == 2 and r.reach.found >= 1
 
 
 def test_timing_needs_velocity_limits(urdf: Path, tmp_path: Path) -> None:

@@ -289,12 +289,12 @@ def test_validate_columns_are_pg_validate_verdicts(tmp_path: Path, batch_inputs:
         assert len(rows) == len(expected.grasps)
         for row, g in zip(rows, expected.grasps, strict=True):
             v = g.validation
-            assert row["validation_verdict"] == ("held" if v["held"] else "dropped")
+            assert row["validation_verdict"] == ("held" if v.held else "dropped")
             margins = dict(row["validation_margins"])
-            assert margins["margin"] == v["margin"]
-            for q in v["pushes"]:
-                assert margins[f"pushes.{q['direction']}.displacement"] == q["displacement"]
-                assert margins[f"pushes.{q['direction']}.rotation"] == q["rotation"]
+            assert margins["margin"] == v.margin
+            for q in v.pushes:
+                assert margins[f"pushes.{q.direction}.displacement"] == q.displacement
+                assert margins[f"pushes.{q.direction}.rotation"] == q.rotation
             assert "frames" not in row["validation"]
     cols = validation_columns([None, {"verdict": "held", "slip": {"mm": 1.5}, "steps": 200}])
     assert cols["validation_verdict"] == [None, "held"]

@@ -46,13 +46,13 @@ def planned(request: pytest.FixtureRequest) -> tuple[pg.PlanResult, object]:
 
 
 def _found(result: pg.PlanResult) -> list[pg.Grasp]:
-    return [g for g in result.grasps[:TOP] if g.reach is not None and g.reach["found"]]
+    return [g for g in result.grasps[:TOP] if g.reach is not None and g.reach.found]
 
 
 def _loads(checker: object, result: pg.PlanResult, g: pg.Grasp) -> dict[str, object]:
     c = result.candidates[g.candidate]
-    path = np.array(g.reach["path"])  # type: ignore[index]
-    q_grasp = path[g.reach["phases"]["approach"][1]]  # type: ignore[index]
+    path = np.array(g.reach.path)  # type: ignore[union-attr]
+    q_grasp = path[g.reach.phases["approach"][1]]  # type: ignore[union-attr]
     pos, wxyz = list(g.position), list(g.wxyz)
     free = checker.free_load(c.preshape)  # type: ignore[attr-defined]
     lifting = checker.carry_load(c.preshape, g.joints, pos, wxyz, lifting=q_grasp.tolist())  # type: ignore[attr-defined]
@@ -61,20 +61,20 @@ def _loads(checker: object, result: pg.PlanResult, g: pg.Grasp) -> dict[str, obj
 
 
 def _phase(g: pg.Grasp, name: str) -> np.ndarray:
-    a, b = g.reach["phases"][name]  # type: ignore[index]
-    return np.array(g.reach["path"][a : b + 1])  # type: ignore[index]
+    a, b = g.reach.phases[name]  # type: ignore[union-attr]
+    return np.array(g.reach.path[a : b + 1])  # type: ignore[union-attr]
 
 
 def test_paths_are_found_for_most_grasps(planned: tuple[pg.PlanResult, object]) -> None:
     result, _ = planned
     s = result.reach
-    assert s is not None and s["tried"] == min(TOP, len(result.grasps))
-    assert s["found"] + s["no_path"] == s["tried"]
-    assert s["found"] >= 1
+    assert s is not None and s.tried == min(TOP, len(result.grasps))
+    assert s.found + s.no_path == s.tried
+    assert s.found >= 1
     for g in result.grasps[:TOP]:
         assert g.reach is not None
-        assert g.reach["verdict"] == ("found" if g.reach["found"] else "no_path")
-        assert g.reach["planner"] == "RRTConnect"
+        assert g.reach.verdict == ("found" if g.reach.found else "no_path")
+        assert g.reach.planner == "RRTConnect"
 
 
 def test_every_path_is_collision_free_at_ten_times_the_resolution(
@@ -101,10 +101,10 @@ def test_path_starts_at_home_and_reaches_the_start_configuration(
     result, checker = planned
     home = np.array(result.scene.arm.home)
     for g in _found(result):
-        path = np.array(g.reach["path"])  # type: ignore[index]
+        path = np.array(g.reach.path)  # type: ignore[union-attr]
         assert np.array_equal(path[0], home)
         assert np.array_equal(path[-1], home)  # and back home, carrying the object
-        q_start = path[g.reach["phases"]["to_start"][1]]  # type: ignore[index]
+        q_start = path[g.reach.phases["to_start"][1]]  # type: ignore[union-attr]
         palm = checker.palm_poses(q_start[None, :], world=False)[0]  # type: ignore[attr-defined]
         c = result.candidates[g.candidate]
         assert np.linalg.norm(palm[:3] - np.array(c.start_position)) < 1e-6
@@ -139,7 +139,7 @@ def test_lift_raises_the_centre_of_gravity_by_the_lift_height(
             rw, rg = _quat(w[3:]), _quat(np.array(g.wxyz))
             ends.append(w[:3] + rw @ (rg.T @ (cog - np.array(g.position))))
         rise = ends[1] - ends[0]
-        assert np.allclose(rise, [0.0, 0.0, g.reach["lift"]], atol=1e-6), rise  # type: ignore[index]
+        assert np.allclose(rise, [0.0, 0.0, g.reach.lift], atol=1e-6), rise  # type: ignore[union-attr]
 
 
 def test_same_seed_same_path_bit_for_bit(planned: tuple[pg.PlanResult, object]) -> None:
@@ -149,7 +149,7 @@ def test_same_seed_same_path_bit_for_bit(planned: tuple[pg.PlanResult, object]) 
     a, b = result.grasps[0].reach, again.grasps[0].reach
     assert a is not None and b is not None
     for key in ("found", "path", "times", "velocities", "length", "duration"):
-        assert a.get(key) == b.get(key), key
+        assert getattr(a, key) == getattr(b, key), key
 
 
 def test_timing_respects_the_joint_velocity_limits(planned: tuple[pg.PlanResult, object]) -> None:
@@ -158,11 +158,11 @@ def test_timing_respects_the_joint_velocity_limits(planned: tuple[pg.PlanResult,
     result, _ = planned
     vmax = np.array(PUMA560_VELOCITY)
     for g in _found(result):
-        v = np.abs(np.array(g.reach["velocities"]))  # type: ignore[index]
+        v = np.abs(np.array(g.reach.velocities))  # type: ignore[union-attr]
         assert (v <= vmax * (1 + 1e-6)).all()
-        t = np.array(g.reach["times"])  # type: ignore[index]
+        t = np.array(g.reach.times)  # type: ignore[union-attr]
         assert t[0] == 0.0 and (np.diff(t) >= 0).all()
-        assert g.reach["duration"] == pytest.approx(t[-1])  # type: ignore[index]
+        assert g.reach.duration == pytest.approx(t[-1])  # type: ignore[union-attr]
 
 
 def test_results_round_trip_and_the_loader_checks_reach(
@@ -172,7 +172,7 @@ def test_results_round_trip_and_the_loader_checks_reach(
     f = tmp_path / "r.json"
     result.save(f)
     back = load_results(f)
-    assert back.reach is not None and back.reach["found"] == result.reach["found"]  # type: ignore[index]
+    assert back.reach is not None and back.reach.found == result.reach.found  # type: ignore[union-attr]
     assert back.grasps[0].reach == result.grasps[0].reach
     doc = json.loads(f.read_text())
     doc["grasps"][0]["reach"]["verdict"] = "maybe"
@@ -191,7 +191,7 @@ def test_export_trajectory_has_the_ros_layout(
     from primgrasp.cli import app
 
     result, _ = planned
-    rank = next(i + 1 for i, g in enumerate(result.grasps) if g.reach and g.reach["found"])
+    rank = next(i + 1 for i, g in enumerate(result.grasps) if g.reach and g.reach.found)
     f, out = tmp_path / "r.json", tmp_path / "traj.json"
     result.save(f)
     run = CliRunner().invoke(
@@ -201,14 +201,14 @@ def test_export_trajectory_has_the_ros_layout(
     traj = json.loads(out.read_text())
     assert traj["joint_names"] == [f"joint{i}" for i in range(1, 7)]
     g = result.grasps[rank - 1]
-    assert len(traj["points"]) == len(g.reach["path"])  # type: ignore[index]
+    assert len(traj["points"]) == len(g.reach.path)  # type: ignore[union-attr]
     last = -1.0
     for p in traj["points"]:
         assert len(p["positions"]) == 6 and len(p["velocities"]) == 6
         t = p["time_from_start"]["sec"] + p["time_from_start"]["nanosec"] * 1e-9
         assert 0 <= p["time_from_start"]["nanosec"] < 1_000_000_000 and t >= last
         last = t
-    assert math.isclose(last, g.reach["duration"], abs_tol=1e-8)  # type: ignore[index]
+    assert math.isclose(last, g.reach.duration, abs_tol=1e-8)  # type: ignore[union-attr]
 
 
 def test_reach_command_adds_paths_to_a_results_file(tmp_path: Path) -> None:
@@ -219,7 +219,7 @@ def test_reach_command_adds_paths_to_a_results_file(tmp_path: Path) -> None:
     run = CliRunner().invoke(app, ["reach", str(f), "--top", "1", "-o", str(tmp_path / "o.json")])
     assert run.exit_code == 0, run.output
     out = load_results(tmp_path / "o.json")
-    assert out.reach is not None and out.reach["tried"] == 1
+    assert out.reach is not None and out.reach.tried == 1
     assert out.grasps[0].reach is not None
 
 
@@ -229,9 +229,9 @@ def test_home_in_collision_gives_no_path_with_its_reason() -> None:
     # the Puma model's own home reaches into the bench of the workcell examples
     out = plan_reach(result, top=1, home=tuple(checker.home))
     r = out.grasps[0].reach
-    assert r is not None and not r["found"] and r["verdict"] == "no_path"
-    assert r["reason"].startswith("home")
-    assert out.reach is not None and out.reach["no_path"] == 1
+    assert r is not None and not r.found and r.verdict == "no_path"
+    assert r.reason is not None and r.reason.startswith("home")
+    assert out.reach is not None and out.reach.no_path == 1
     # The outcome no_path, in the grasp, its candidate and the counts; the grasp stays ranked.
     g = out.grasps[0]
     assert g.outcome == "no_path" and out.candidates[g.candidate].outcome == "no_path"
@@ -241,7 +241,7 @@ def test_home_in_collision_gives_no_path_with_its_reason() -> None:
     assert sum(out.summary.outcomes.values()) == out.summary.tested
     # Planned again from a clear home, it has a path and its outcome is ok again.
     again = plan_reach(out, top=1)
-    assert again.grasps[0].reach["found"] and again.grasps[0].outcome == "ok"
+    assert again.grasps[0].reach.found and again.grasps[0].outcome == "ok"
     assert again.summary.outcomes == result.summary.outcomes
 
 
@@ -267,11 +267,11 @@ def test_viewer_frames_follow_the_path_and_carry_the_object_up(
     g = _found(result)[0]
     frames = reach_frames(result, g, fps=10.0)
     assert frames and frames[0].time == 0.0
-    assert frames[-1].time == pytest.approx(g.reach["duration"])  # type: ignore[index]
-    assert np.allclose(frames[0].q, g.reach["path"][0])  # type: ignore[index]
+    assert frames[-1].time == pytest.approx(g.reach.duration)  # type: ignore[union-attr]
+    assert np.allclose(frames[0].q, g.reach.path[0])  # type: ignore[union-attr]
     assert frames[0].object == ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0))  # on the bench
     lifted = [f for f in frames if f.phase == "lift"]
-    assert lifted and lifted[-1].object[0][2] > 0.5 * g.reach["lift"]  # type: ignore[index]
+    assert lifted and lifted[-1].object[0][2] > 0.5 * g.reach.lift  # type: ignore[union-attr]
     assert set(frames[0].hand) and set(frames[0].arm)
 
 
@@ -279,7 +279,7 @@ def test_viewer_plays_the_reach_path(planned: tuple[pg.PlanResult, object]) -> N
     from primgrasp.viewer import GraspViewer
 
     result, _ = planned
-    rank = next(i for i, g in enumerate(result.grasps) if g.reach and g.reach["found"])
+    rank = next(i for i, g in enumerate(result.grasps) if g.reach and g.reach.found)
     with GraspViewer(result, port=0, wrench_space=False) as v:
         v.select(rank)
         assert v.reach_frames
@@ -331,5 +331,5 @@ def test_any_ompl_planner_by_name() -> None:
     a = plan_reach(result, top=1, planner="RRT").grasps[0].reach
     b = plan_reach(result, top=1, planner="RRT").grasps[0].reach
     assert a is not None and b is not None
-    assert a["planner"] == "RRT" and a["found"]
-    assert a["path"] == b["path"]
+    assert a.planner == "RRT" and a.found
+    assert a.path == b.path

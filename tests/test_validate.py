@@ -18,6 +18,7 @@ from primgrasp.cli import app
 from primgrasp.results import from_dict
 from primgrasp.validate import HARD, STANDARD, Protocol, run_exported, setup_for, validate
 from primgrasp.validate.friction import friction_table, pair_friction
+from primgrasp.validation_record import VerdictRecord
 
 BOX = (0.04, 0.04, 0.12)
 
@@ -53,23 +54,23 @@ def pinch(tmp_path_factory: pytest.TempPathFactory) -> pg.PlanResult:
     return dataclasses.replace(r, grasps=(g,))
 
 
-def _verdict(result: pg.PlanResult, **kw: object) -> dict:
+def _verdict(result: pg.PlanResult, **kw: object) -> VerdictRecord:
     return validate(result, workers=1, **kw).grasps[0].validation  # type: ignore[return-value]
 
 
 def test_pinch_holds_with_friction_and_slides_out_without(pinch: pg.PlanResult) -> None:
     held = _verdict(_with_friction(pinch, 1.0))
-    assert held["held"], held
+    assert held.held, held
     slid = _verdict(_with_friction(pinch, 0.05))
-    assert not slid["held"] and slid["reason"] == "moved"
-    by = {q["direction"]: q for q in slid["pushes"]}
+    assert not slid.held and slid.reason == "moved"
+    by = {q.direction: q for q in slid.pushes}
     normal = np.abs(np.asarray(pinch.grasps[0].contacts[0].normal)).argmax()
     free = [a for a in range(3) if a != normal]
     # pushed along the pads' normal it stays (the other pad holds it); along a free axis of
     # the pads it slides out past the 5 cm limit
     for sign in "+-":
-        assert by[sign + "xyz"[normal]]["displacement"] < 0.01
-    assert any(by[s + "xyz"[a]]["displacement"] >= 0.05 for a in free for s in "+-")
+        assert by[sign + "xyz"[normal]].displacement < 0.01
+    assert any(by[s + "xyz"[a]].displacement >= 0.05 for a in free for s in "+-")
 
 
 def test_squeeze_presses_each_contact_with_the_grip_force(pinch: pg.PlanResult) -> None:
@@ -99,21 +100,21 @@ def test_single_contact_fails(pinch: pg.PlanResult) -> None:
         _with_friction(pinch, 1.0), grasps=(dataclasses.replace(g, joints=joints),)
     )
     v = _verdict(one)
-    assert not v["held"]
+    assert not v.held
 
 
 def test_frictionless_fails(pinch: pg.PlanResult) -> None:
     obj = dataclasses.replace(pinch.scene.object, material="frictionless")
     scene = dataclasses.replace(pinch.scene, object=obj, friction=())
     v = _verdict(dataclasses.replace(pinch, scene=scene))
-    assert not v["held"]
+    assert not v.held
 
 
 def test_mass_scaled_push_gives_the_same_verdict(pinch: pg.PlanResult) -> None:
     r = _with_friction(pinch, 1.0)
     heavy = dataclasses.replace(r.scene, object=dataclasses.replace(r.scene.object, mass=0.6))
     a, b = _verdict(r), _verdict(dataclasses.replace(r, scene=heavy))
-    assert a["held"] == b["held"]
+    assert a.held == b.held
 
 
 def test_identical_numbers_twice(pinch: pg.PlanResult) -> None:
@@ -127,13 +128,13 @@ def test_export_round_trip_gives_the_same_verdict(pinch: pg.PlanResult, tmp_path
     setup = setup_for(r, STANDARD)
     path = tmp_path / "grasp.xml"
     path.write_text(setup.grasp_xml(r.grasps[0]))
-    assert run_exported(str(path)).to_dict() == v
+    assert run_exported(str(path)).to_record() == v
 
 
 def test_hard_protocol_halves_friction_and_is_recorded(pinch: pg.PlanResult) -> None:
     r = validate(_with_friction(pinch, 1.0), protocol="hard", workers=1)
-    assert r.validation["protocol"] == HARD.to_dict()
-    assert Protocol.from_dict(r.validation["protocol"]) == HARD
+    assert r.validation.protocol == HARD.to_dict()
+    assert Protocol.from_dict(r.validation.protocol) == HARD
     s = setup_for(r, HARD)
     assert 'friction="0.5 ' in s.xml and 'noslip_iterations="0"' in s.xml
 
@@ -179,12 +180,12 @@ def test_workers_do_not_change_verdicts_and_results_round_trip(tmp_path: Path) -
     one = validate(r, top=3, workers=1)
     two = validate(r, top=3, workers=2)
     assert [g.validation for g in one.grasps] == [g.validation for g in two.grasps]
-    assert one.validation["validated"] == 3 and one.grasps[3].validation is None
+    assert one.validation.validated == 3 and one.grasps[3].validation is None
     one.save(tmp_path / "v.json")
     back = pg.load_results(tmp_path / "v.json")
     assert [g.validation for g in back.grasps] == [g.validation for g in one.grasps]
     doc = json.loads((tmp_path / "v.json").read_text())
-    assert doc["summary"]["pass_rate"] == one.validation["pass_rate"]
+    assert doc["summary"]["pass_rate"] == one.validation.pass_rate
     doc["grasps"][0]["validation"]["held"] = "yes"
     with pytest.raises(pg.ResultsError, match=r"grasps\[0\]\.validation\.held"):
         from_dict(doc, source="v.json")
@@ -231,13 +232,13 @@ def test_cli_validate_and_export(tmp_path: Path) -> None:
     )
     assert out.exit_code == 0, out.output
     v = pg.load_results(tmp_path / "v.json")
-    assert v.validation["protocol"]["name"] == "hard"
+    assert v.validation.protocol["name"] == "hard"
     xml = tmp_path / "g.xml"
     out = runner.invoke(
         app, ["export-mjcf", str(tmp_path / "v.json"), "--rank", "1", "-o", str(xml)]
     )
     assert out.exit_code == 0, out.output
-    assert run_exported(str(xml)).to_dict() == v.grasps[0].validation
+    assert run_exported(str(xml)).to_record() == v.grasps[0].validation
     out = runner.invoke(app, ["validate", str(res), "--protocol", "soft"])
     assert out.exit_code == 2 and "--protocol" in out.output
     out = runner.invoke(app, ["export-mjcf", str(res), "--rank", "99"])
@@ -258,18 +259,19 @@ def test_push_frames_are_recorded_and_the_viewer_plays_them(pinch: pg.PlanResult
     from primgrasp.viewer.app import GraspViewer
 
     slid = validate(_with_friction(pinch, 0.05), workers=1)
-    pushes = slid.grasps[0].validation["pushes"]
+    pushes = slid.grasps[0].validation.pushes
     for q in pushes:
-        n = round(q["seconds"] / STANDARD.push_seconds * STANDARD.push_frames)
-        assert len(q["frames"]) == n + 1 + (n < STANDARD.push_frames)
-        assert all(len(f) == 7 for f in q["frames"])
-        assert np.linalg.norm(q["frames"][0][:3]) < 0.01  # from the squeezed grasp
-    moved = max(pushes, key=lambda q: q["displacement"])
-    assert np.linalg.norm(moved["frames"][-1][:3]) > 0.04
+        assert q.seconds is not None and q.frames is not None
+        n = round(q.seconds / STANDARD.push_seconds * STANDARD.push_frames)
+        assert len(q.frames) == n + 1 + (n < STANDARD.push_frames)
+        assert all(len(f) == 7 for f in q.frames)
+        assert np.linalg.norm(q.frames[0][:3]) < 0.01  # from the squeezed grasp
+    moved = max(pushes, key=lambda q: q.displacement)
+    assert moved.frames is not None and np.linalg.norm(moved.frames[-1][:3]) > 0.04
     viewer = GraspViewer(slid, port=0, wrench_space=False)
     try:
         frames = viewer.push_frames
-        assert len(frames) == sum(len(q["frames"]) for q in pushes)
+        assert len(frames) == sum(len(q.frames or ()) for q in pushes)
         assert viewer._anim_slider.max == len(frames) - 1 and not viewer._anim_play.disabled
         k = len(frames) - 1
         viewer.show_push_frame(k)

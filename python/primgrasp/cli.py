@@ -29,7 +29,7 @@ from primgrasp.cli_hand import hand as hand_command
 from primgrasp.cli_options import ResultsFile, counting_bar, fail, out_option, save_results
 from primgrasp.cli_primitives import primitives as primitives_command
 from primgrasp.cli_reach import export_trajectory, reach_command, reach_table
-from primgrasp.cli_validate import RANK_BY, export_mjcf, rank_by_held, run_validation
+from primgrasp.cli_validate import export_mjcf, rank_by_held, run_validation
 from primgrasp.cli_validate import validate_command as validate_command
 from primgrasp.cli_view import gws, report, view, view_plan_result
 from primgrasp.examples import OBJECT_EXAMPLES
@@ -46,6 +46,7 @@ from primgrasp.typed import (
     DENSITIES,
     SIZED_PRESHAPE_MODES,
 )
+from primgrasp.validation_record import RANK_BY, VerdictRecord
 
 
 class _App(typer.Typer):
@@ -138,7 +139,7 @@ def summary_table(result: PlanResult, name: str) -> Table:
     v = result.validation
     cols = ["object", "tested grasps", "found F-C grasps", "time", "time / F-C grasp"]
     if v is not None:
-        cols.append(f"held ({v['protocol'].get('name', '?')})")
+        cols.append(f"held ({v.protocol_name})")
     for col in cols:
         t.add_column(col, justify="right" if col != "object" else "left")
     per = s.seconds_per_force_closure
@@ -150,10 +151,8 @@ def summary_table(result: PlanResult, name: str) -> Table:
         f"{per * 1e3:.2f} ms" if per is not None else "-",
     ]
     if v is not None:
-        rate = v.get("pass_rate")
-        row.append(
-            f"{v['held']}/{v['validated']}" + (f" ({100 * rate:.0f} %)" if rate is not None else "")
-        )
+        rate = "" if v.pass_rate is None else f" ({100 * v.pass_rate:.0f} %)"
+        row.append(f"{v.held}/{v.validated}{rate}")
     t.add_row(*row)
     return t
 
@@ -174,7 +173,7 @@ def outcomes_table(result: PlanResult) -> Table:
 def grasps_table(result: PlanResult, top: int) -> Table:
     """The best grasps, in order of quality (the measure the plan ranked by)."""
     measure = result.scene.measure
-    if result.validation and result.validation.get("rank_by") == "held":
+    if result.validation is not None and result.validation.by_held:
         measure = f"held, then {measure}"
     validated = any(g.validation is not None for g in result.grasps[:top])
     # Borderless columns, so that every value fits 80 columns (a pipe, a log file) uncut.
@@ -210,11 +209,11 @@ def grasps_table(result: PlanResult, top: int) -> Table:
     return t
 
 
-def verdict_text(v: dict | None) -> str:
+def verdict_text(v: VerdictRecord | None) -> str:
     """A grasp's verdict in a few characters: ``yes``, ``no (moved)``, ``-`` (not validated)."""
     if v is None:
         return "-"
-    return "yes" if v.get("held") else f"no ({v.get('reason', '?')})"
+    return "yes" if v.held else f"no ({v.reason})"
 
 
 def _check_conventions(conventions: str | None) -> None:

@@ -28,11 +28,11 @@ def reach_table(result: object, top: int) -> Table:
             continue
         t.add_row(
             str(i + 1),
-            r["verdict"],
-            f"{r['planning_time']:.3f}",
-            f"{r['length']:.2f}" if r["found"] else "-",
-            f"{r['duration']:.2f}" if r["found"] else "-",
-            r.get("reason", ""),
+            r.verdict,
+            f"{r.planning_time:.3f}",
+            f"{r.length:.2f}" if r.found and r.length is not None else "-",
+            f"{r.duration:.2f}" if r.found and r.duration is not None else "-",
+            r.reason or "",
         )
     return t
 
@@ -69,8 +69,9 @@ def reach_command(
     except (ResultsError, ReachError) as e:
         raise fail(str(e)) from e
     console.print(reach_table(res, top))
-    s = res.reach or {}
-    console.print(f"paths: {s.get('found')}/{s.get('tried')} (no_path {s.get('no_path')})")
+    s = res.reach
+    if s is not None:
+        console.print(f"paths: {s.found}/{s.tried} (no_path {s.no_path})")
     target = out or results
     save_results(res, target)
     console.print(f"results written to {target}")

@@ -15,25 +15,24 @@ import typer
 from rich.console import Console
 
 from primgrasp.cli_options import counting_bar, fail, save_results
-from primgrasp.results import PlanResult, ResultsError, load_results, write_json_atomic
+from primgrasp.results import Grasp, PlanResult, ResultsError, load_results, write_json_atomic
 from primgrasp.validate.protocol import PROTOCOLS
+from primgrasp.validation_record import RANK_BY
 
 err = Console(stderr=True)
 console = Console()
-
-RANK_BY = ("quality", "held")
 
 
 def rank_by_held(result: PlanResult) -> PlanResult:
     """Held grasps first, then the others, each group by quality (stable: best first)."""
     import dataclasses
 
-    def held(g: object) -> bool:
-        v = getattr(g, "validation", None)
-        return bool(v and v.get("held"))
+    def held(g: Grasp) -> bool:
+        return g.validation is not None and g.validation.held
 
     grasps = tuple(sorted(result.grasps, key=lambda g: not held(g)))
-    record = {**(result.validation or {}), "rank_by": "held"}
+    v = result.validation
+    record = None if v is None else dataclasses.replace(v, rank_by="held")
     return dataclasses.replace(result, grasps=grasps, validation=record)
 
 
@@ -134,8 +133,8 @@ def export_mjcf(
     try:
         if protocol is not None:
             p = protocol_named(protocol)
-        elif result.validation and "protocol" in result.validation:
-            p = Protocol.from_dict(dict(result.validation["protocol"]))
+        elif result.validation is not None:
+            p = Protocol.from_dict(dict(result.validation.protocol))
         else:
             p = protocol_named("standard")
         setup = setup_for(result, p, results_file)

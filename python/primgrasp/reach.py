@@ -3,7 +3,7 @@ arm's current configuration to each planned grasp, then the approach, the lift a
 back, for workcell scenes with an arm.
 
     >>> result = pg.plan(pg.example_scene("mug-workcell"), reach=True)
-    >>> result.grasps[0].reach["found"], result.grasps[0].reach["duration"]
+    >>> result.grasps[0].reach.found, result.grasps[0].reach.duration
 
 Per grasp, in the arm's joint space (rad), five phases:
 
@@ -53,6 +53,7 @@ from primgrasp import _core
 from primgrasp.arms import arm_model
 from primgrasp.arms import timing_limits as arm_timing_limits
 from primgrasp.errors import PlanError, SceneError
+from primgrasp.reach_record import ReachRecord, ReachSummaryRecord
 from primgrasp.typed import OUTCOMES
 
 if TYPE_CHECKING:
@@ -343,12 +344,19 @@ def _timed(phases: list[tuple[str, np.ndarray, bool]], limits: Limits) -> dict[s
 
 def reach_grasp(
     checker: Any, result: PlanResult, grasp: Grasp, settings: ReachSettings
+) -> ReachRecord:
+    """The reach record of one grasp (see the module docs; :class:`ReachRecord`): ``found``,
+    ``verdict`` (``found`` or ``no_path``), ``reason`` when not found, ``planner``, ``seed``,
+    ``path`` (k, dof) rad, ``times`` (k,) s, ``velocities`` (k, dof) rad/s, ``phases`` (name ->
+    [first, last] waypoint index), ``length`` (rad, summed joint-space distance), ``duration``
+    (s) and ``planning_time`` (s)."""
+    return ReachRecord.from_dict(_reach_grasp(checker, result, grasp, settings))
+
+
+def _reach_grasp(
+    checker: Any, result: PlanResult, grasp: Grasp, settings: ReachSettings
 ) -> dict[str, Any]:
-    """The reach record of one grasp (see the module docs): ``found``, ``verdict`` (``found`` or
-    ``no_path``), ``reason`` when not found, ``planner``, ``seed``, ``path`` (k, dof) rad,
-    ``times`` (k,) s, ``velocities`` (k, dof) rad/s, ``phases`` (name -> [first, last] waypoint
-    index), ``length`` (rad, summed joint-space distance), ``duration`` (s) and
-    ``planning_time`` (s)."""
+    """:func:`reach_grasp`'s record in its JSON form (read into the record, and so checked)."""
     t_start = time.perf_counter()
     s = settings
     cand = result.candidates[grasp.candidate]
@@ -471,25 +479,25 @@ def reach(
     candidates = list(result.candidates)
     for i in range(n):
         rec = reach_grasp(checker, result, grasps[i], s)
-        outcome = "ok" if rec["found"] else "no_path"
+        outcome = "ok" if rec.found else "no_path"
         grasps[i] = replace(grasps[i], reach=rec, outcome=outcome)
         c = candidates[grasps[i].candidate]
         candidates[grasps[i].candidate] = replace(
             c, outcome=outcome, grasp=None if c.grasp is None else grasps[i]
         )
     recs = [g.reach for g in grasps[:n] if g.reach is not None]
-    found = [r for r in recs if r["found"]]
-    summary = {
-        "settings": {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(s).items()},
-        "tried": len(recs),
-        "found": len(found),
-        "no_path": len(recs) - len(found),
-        "median_planning_time": statistics.median(r["planning_time"] for r in recs)
-        if recs
+    found = [r for r in recs if r.found]
+    summary = ReachSummaryRecord(
+        settings={k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(s).items()},
+        tried=len(recs),
+        found=len(found),
+        no_path=len(recs) - len(found),
+        median_planning_time=statistics.median(r.planning_time for r in recs) if recs else None,
+        median_length=statistics.median(r.length for r in found if r.length is not None)
+        if found
         else None,
-        "median_length": statistics.median(r["length"] for r in found) if found else None,
-        "seconds": time.perf_counter() - t,
-    }
+        seconds=time.perf_counter() - t,
+    )
     counts = {o: sum(1 for c in candidates if c.outcome == o) for o in OUTCOMES}
     return replace(
         result,
@@ -513,8 +521,8 @@ def joint_trajectory(result: PlanResult, rank: int = 1) -> dict[str, Any]:
         raise ReachError(f"rank: expected 1 to {len(result.grasps)}, got {rank}")
     g = result.grasps[rank - 1]
     rec = g.reach
-    if rec is None or not rec.get("found"):
-        why = "was not reach-planned" if rec is None else f"has no path ({rec.get('reason')})"
+    if rec is None or not rec.found or rec.path is None:
+        why = "was not reach-planned" if rec is None else f"has no path ({rec.reason})"
         raise ReachError(f"grasp ranked {rank} {why}: run primgrasp reach first")
     arm = result.scene.arm
     spec = None if arm is None else arm.spec
@@ -523,10 +531,10 @@ def joint_trajectory(result: PlanResult, rank: int = 1) -> dict[str, Any]:
     else:
         names = JOINT_NAMES.get(
             "puma560" if arm is None else arm.name,
-            tuple(f"joint{i + 1}" for i in range(len(rec["path"][0]))),
+            tuple(f"joint{i + 1}" for i in range(len(rec.path[0]))),
         )
     points = []
-    for q, v, t in zip(rec["path"], rec["velocities"], rec["times"], strict=False):
+    for q, v, t in zip(rec.path, rec.velocities or (), rec.times or (), strict=False):
         sec = math.floor(t)
         points.append(
             {
@@ -545,5 +553,9 @@ def joint_trajectory(result: PlanResult, rank: int = 1) -> dict[str, Any]:
         "header": {"frame_id": "world"},
         "joint_names": list(names),
         "points": points,
-        "primgrasp": {"candidate": g.candidate, "rank": rank, "phases": rec["phases"]},
+        "primgrasp": {
+            "candidate": g.candidate,
+            "rank": rank,
+            "phases": {k: list(v) for k, v in (rec.phases or {}).items()},
+        },
     }

@@ -20,9 +20,11 @@ from typing import Any
 
 from primgrasp.errors import ResultsError
 from primgrasp.excerpt import clip, excerpt
+from primgrasp.reach_record import ReachRecord, ReachSummaryRecord
 from primgrasp.record_check import UNIT_TOL, RecordCheck
 from primgrasp.scene_record import SceneRecord
 from primgrasp.typed import OUTCOMES
+from primgrasp.validation_record import ValidationRecord, VerdictRecord
 
 __all__ = [
     "SCHEMA_VERSION",
@@ -73,12 +75,14 @@ class Grasp:
     backoff_steps: int
     link_poses: dict[str, tuple[tuple[float, ...], tuple[float, ...]]]
     arm_joints: tuple[float, ...] | None = None
-    validation: dict[str, Any] | None = None
-    """The physics check's verdict (``primgrasp.validate``): ``held``, ``reason``, ``margin``,
+    validation: VerdictRecord | None = None
+    """The physics check's verdict (``primgrasp.validate``;
+    :class:`primgrasp.validation_record.VerdictRecord`): ``held``, ``reason``, ``margin``,
     ``squeeze`` and each push's ``displacement`` (m) and ``rotation`` (rad); None when not
     validated."""
-    reach: dict[str, Any] | None = None
-    """The reach planner's record (``primgrasp.reach``): ``found``, ``verdict`` (``found`` or
+    reach: ReachRecord | None = None
+    """The reach planner's record (``primgrasp.reach``;
+    :class:`primgrasp.reach_record.ReachRecord`): ``found``, ``verdict`` (``found`` or
     ``no_path``), ``planner``, ``seed``, ``path`` (k, dof) rad, ``times`` (k,) s,
     ``velocities`` (k, dof) rad/s, ``phases``, ``length`` rad, ``duration`` s and
     ``planning_time`` s; None when not planned."""
@@ -88,9 +92,9 @@ class Grasp:
 
     def to_dict(self) -> dict[str, Any]:
         """The schema form of this grasp."""
-        extra = {} if self.validation is None else {"validation": self.validation}
+        extra = {} if self.validation is None else {"validation": self.validation.to_dict()}
         if self.reach is not None:
-            extra["reach"] = self.reach
+            extra["reach"] = self.reach.to_dict()
         if self.preshape_aperture is not None:
             extra["preshape_aperture"] = self.preshape_aperture
         return {
@@ -183,11 +187,14 @@ class PlanResult:
     candidates: tuple[CandidateResult, ...]
     summary: PlanSummary
     scene: SceneRecord
-    validation: dict[str, Any] | None = None
-    """The physics check of the grasps (``primgrasp.validate``): ``protocol`` (every
-    parameter), ``validated``, ``held``, ``pass_rate``, ``seconds``; None when not validated."""
-    reach: dict[str, Any] | None = None
-    """The reach planner's summary (``primgrasp.reach``): ``settings``, ``tried``, ``found``,
+    validation: ValidationRecord | None = None
+    """The physics check of the grasps (``primgrasp.validate``;
+    :class:`primgrasp.validation_record.ValidationRecord`): ``protocol`` (every parameter),
+    ``validated``, ``held``, ``pass_rate``, ``seconds``, ``rank_by``; None when not
+    validated."""
+    reach: ReachSummaryRecord | None = None
+    """The reach planner's summary (``primgrasp.reach``;
+    :class:`primgrasp.reach_record.ReachSummaryRecord`): ``settings``, ``tried``, ``found``,
     ``no_path``, ``median_planning_time`` s, ``median_length`` rad, ``seconds``; None when not
     planned."""
     extra: Mapping[str, Any] = field(default_factory=dict)
@@ -201,7 +208,7 @@ class PlanResult:
         passed = (
             {}
             if v is None
-            else {"validated": v["validated"], "held": v["held"], "pass_rate": v["pass_rate"]}
+            else {"validated": v.validated, "held": v.held, "pass_rate": v.pass_rate}
         )
         return {
             "schema_version": SCHEMA_VERSION,
@@ -216,8 +223,8 @@ class PlanResult:
                 **passed,
             },
             "scene": self.scene.to_dict(),
-            **({} if v is None else {"validation": v}),
-            **({} if self.reach is None else {"reach": self.reach}),
+            **({} if v is None else {"validation": v.to_dict()}),
+            **({} if self.reach is None else {"reach": self.reach.to_dict()}),
             "grasps": [g.to_dict() for g in self.grasps],
             "candidates": [c.to_dict() for c in self.candidates],
             **self.extra,
@@ -251,8 +258,6 @@ def _grasp_from(
             k: (_t(v["position"]), _t(v["wxyz"])) for k, v in d.get("link_poses", {}).items()
         },
         arm_joints=None if d.get("arm_joints") is None else _t(d["arm_joints"]),
-        validation=d.get("validation"),
-        reach=d.get("reach"),
         preshape_aperture=aperture,
     )
 
@@ -332,10 +337,10 @@ class _Check(RecordCheck):
         arm = g.get("arm_joints")
         verdict = g.get("validation")
         if verdict is not None:
-            verdict = self.verdict(verdict, f"{where}.validation")
+            verdict = VerdictRecord.from_dict(verdict, check=self, where=f"{where}.validation")
         reach = g.get("reach")
         if reach is not None:
-            reach = self.reach(reach, f"{where}.reach")
+            reach = ReachRecord.from_dict(reach, check=self, where=f"{where}.reach")
         return Grasp(
             candidate=index,
             quality=quality,
@@ -363,79 +368,6 @@ class _Check(RecordCheck):
         if v is None:
             return None
         return self.number(v, f"{where}.preshape_aperture", low=0.0, above=True)
-
-    def reach(self, v: Any, where: str) -> dict[str, Any]:
-        """A grasp's ``reach``: ``found`` a bool matching ``verdict``; a found path has
-        waypoints of one length, as many times (non-decreasing from 0) and velocities, phases
-        within the path, and finite ``length``, ``duration`` and ``planning_time``."""
-        m = self.mapping(v, where)
-        found = self.field(m, "found", where)
-        if not isinstance(found, bool):
-            raise self.fail(f"{where}.found", f"expected true or false, got {excerpt(found)}")
-        verdict = self.text(self.field(m, "verdict", where), f"{where}.verdict")
-        want = "found" if found else "no_path"
-        if verdict != want:
-            raise self.fail(
-                f"{where}.verdict", f"expected {want} (found is {found}), got {excerpt(verdict)}"
-            )
-        self.text(self.field(m, "planner", where), f"{where}.planner")
-        self.count(self.field(m, "seed", where), f"{where}.seed")
-        self.number(self.field(m, "planning_time", where), f"{where}.planning_time", low=0.0)
-        if not found:
-            return m
-        path = self.seq(self.field(m, "path", where), f"{where}.path")
-        if len(path) < 2:
-            raise self.fail(f"{where}.path", f"expected at least 2 waypoints, got {len(path)}")
-        dof = len(self.seq(path[0], f"{where}.path[0]"))
-        for i, q in enumerate(path):
-            self.vector(q, dof, f"{where}.path[{i}]")
-        times = self.seq(self.field(m, "times", where), f"{where}.times")
-        vels = self.seq(self.field(m, "velocities", where), f"{where}.velocities")
-        if len(times) != len(path) or len(vels) != len(path):
-            raise self.fail(
-                where,
-                f"expected as many times and velocities as waypoints ({len(path)}), got"
-                f" {len(times)} and {len(vels)}",
-            )
-        last = 0.0
-        for i, t in enumerate(times):
-            t = self.number(t, f"{where}.times[{i}]", low=0.0)
-            if t < last:
-                raise self.fail(
-                    f"{where}.times[{i}]", f"expected >= {last:g} (non-decreasing), got {t:g}"
-                )
-            last = t
-        for i, q in enumerate(vels):
-            self.vector(q, dof, f"{where}.velocities[{i}]")
-        phases = self.mapping(self.field(m, "phases", where), f"{where}.phases")
-        for name, ends in phases.items():
-            ends = self.seq(ends, f"{where}.phases.{clip(name)}")
-            if len(ends) != 2 or not all(
-                isinstance(k, int) and not isinstance(k, bool) and 0 <= k < len(path) for k in ends
-            ):
-                raise self.fail(
-                    f"{where}.phases.{clip(name)}",
-                    f"expected [first, last] waypoint indices in 0..{len(path) - 1},"
-                    f" got {excerpt(ends)}",
-                )
-        self.number(self.field(m, "length", where), f"{where}.length", low=0.0)
-        self.number(self.field(m, "duration", where), f"{where}.duration", low=0.0)
-        return m
-
-    def verdict(self, v: Any, where: str) -> dict[str, Any]:
-        """A grasp's ``validation``: ``held`` a bool, the numbers finite, each push named."""
-        m = self.mapping(v, where)
-        if not isinstance(self.field(m, "held", where), bool):
-            raise self.fail(f"{where}.held", f"expected true or false, got {excerpt(m['held'])}")
-        self.text(self.field(m, "reason", where), f"{where}.reason")
-        self.number(self.field(m, "margin", where), f"{where}.margin")
-        for i, q in enumerate(self.seq(self.field(m, "pushes", where), f"{where}.pushes")):
-            w = f"{where}.pushes[{i}]"
-            q = self.mapping(q, w)
-            self.text(self.field(q, "direction", w), f"{w}.direction")
-            for key in ("displacement", "rotation"):
-                self.number(self.field(q, key, w), f"{w}.{key}", low=0.0)
-        return m
 
     def candidate(self, d: Any, where: str) -> CandidateResult:
         c = self.mapping(d, where)
@@ -484,7 +416,9 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
     ]
     grasps: list[Grasp] = []
     validation = top.get("validation")
-    by_held = isinstance(validation, dict) and validation.get("rank_by") == "held"
+    if validation is not None:
+        validation = ValidationRecord.from_dict(validation, check=ck)
+    by_held = validation is not None and validation.by_held
     for i, g in enumerate(ck.seq(ck.field(top, "grasps", ""), "grasps")):
         where = f"grasps[{i}]"
         gm = ck.mapping(g, where)
@@ -521,16 +455,9 @@ def from_dict(doc: Any, *, source: str = "<dict>") -> PlanResult:
         ck.flag(s.get("sized_tried", False), "summary.sized_tried"),
     )
     scene = SceneRecord.from_dict(top.get("scene", {}), check=ck)
-    if validation is not None:
-        vm = ck.mapping(validation, "validation")
-        ck.mapping(ck.field(vm, "protocol", "validation"), "validation.protocol")
-        ck.count(ck.field(vm, "validated", "validation"), "validation.validated")
-        ck.count(ck.field(vm, "held", "validation"), "validation.held")
     reach = top.get("reach")
     if reach is not None:
-        rm = ck.mapping(reach, "reach")
-        for key in ("tried", "found", "no_path"):
-            ck.count(ck.field(rm, key, "reach"), f"reach.{key}")
+        reach = ReachSummaryRecord.from_dict(reach, check=ck)
     extra = {k: v for k, v in top.items() if k not in TOP_LEVEL_KEYS}
     return PlanResult(tuple(grasps), tuple(cands), summary, scene, validation, reach, extra)
 
@@ -548,7 +475,7 @@ TOP_LEVEL_KEYS = (
 
 
 def _held(g: Grasp) -> bool:
-    return bool(g.validation and g.validation.get("held"))
+    return g.validation is not None and g.validation.held
 
 
 def load_results(path: str | Path) -> PlanResult:

@@ -92,7 +92,7 @@ def grasp_label(result: PlanResult, rank: int) -> str:
     v = g.validation
     held = ""
     if v is not None:  # the physics check's verdict (primgrasp.validate)
-        held = "  held: yes" if v.get("held") else f"  held: no ({v.get('reason', '?')})"
+        held = "  held: yes" if v.held else f"  held: no ({v.reason})"
     return (
         f"#{rank + 1}  quality {g.quality:.4f}  candidate {g.candidate} ({pre})  "
         f"{len(g.contacts)} contacts  back-off {g.backoff_steps}{held}"
@@ -102,9 +102,9 @@ def grasp_label(result: PlanResult, rank: int) -> str:
 def push_frames(g: Any) -> tuple[tuple[str, tuple[float, ...]], ...]:
     """A validated grasp's recorded object trajectory, the six pushes in turn: (direction,
     pose ``(x, y, z, w, qx, qy, qz)``) per frame; empty without frames."""
-    v = getattr(g, "validation", None) or {}
+    v = getattr(g, "validation", None)
+    if v is None:
+        return ()
     return tuple(
-        (str(q.get("direction", "")), tuple(float(x) for x in f))
-        for q in v.get("pushes") or ()
-        for f in q.get("frames") or ()
+        (q.direction, tuple(float(x) for x in f)) for q in v.pushes for f in q.frames or ()
     )

@@ -221,18 +221,19 @@ def build_report(
         ("Grasp wrench space", gws_html + plot_figs.get("gws", "")),
     ]
     # The reach path of the best grasp that has one (primgrasp.reach), as a strip of frames.
-    reached = next((i for i, g in enumerate(result.grasps) if g.reach and g.reach["found"]), None)
+    reached = next((i for i, g in enumerate(result.grasps) if g.reach and g.reach.found), None)
     if reached is not None:
         strip = figures.reach_strip(result, scene, reached)
         if strip is not None:
             p = out / "reach.png"
             p.write_bytes(strip)
             files.plots["reach"] = p
-            r = result.grasps[reached].reach or {}
+            r = result.grasps[reached].reach
+            assert r is not None  # (reached has a path)
             caption = (
                 f"{drawing.grasp_label(result, reached)}: from home to the start, the approach,"
-                f" the lift and back home, {r.get('duration', 0.0):.1f} s"
-                f" ({r.get('planner')}, seed {r.get('seed')})."
+                f" the lift and back home, {r.duration or 0.0:.1f} s"
+                f" ({r.planner}, seed {r.seed})."
             )
             sections.append(("Reach path", fig(strip, caption, "reach.png")))
 

@@ -173,7 +173,7 @@ def reach_strip(
     from primgrasp.viewer.reach import reach_frames
 
     g = result.grasps[rank]
-    if g.reach is None or not g.reach.get("found"):
+    if g.reach is None or not g.reach.found:
         return None
     every = reach_frames(result, g, fps=20.0)
     picks = [every[round(i * (len(every) - 1) / max(frames - 1, 1))] for i in range(frames)]

@@ -2,7 +2,7 @@
 
     >>> import primgrasp as pg
     >>> result = pg.validate(pg.plan(pg.example_scene("mug")), top=10)
-    >>> result.validation["pass_rate"], result.grasps[0].validation["held"]
+    >>> result.validation.pass_rate, result.grasps[0].validation.held
 
 Each grasp is rebuilt in MuJoCo from what its results record (the hand's links, joints and
 materials, the object's mesh as convex pieces, its mass and centre of gravity), squeezed, and

@@ -25,6 +25,7 @@ from primgrasp.results import Grasp, PlanResult
 from primgrasp.validate.protocol import Protocol, protocol_named
 from primgrasp.validate.setup import Setup, setup_for
 from primgrasp.validate.simulate import Verdict, run_protocol
+from primgrasp.validation_record import ValidationRecord
 
 __all__ = ["validate", "validate_grasps"]
 
@@ -88,10 +89,11 @@ def validate(
     results_path: str | Path | None = None,
 ) -> PlanResult:
     """Simulate ``result``'s grasps in MuJoCo (docs/validation.md) and return the result with
-    the verdicts written in: each validated grasp's ``validation`` (``held``, ``reason``,
-    ``margin``, every push's displacement and rotation), ``validation`` at the top
-    (``protocol`` with every parameter, counts, ``pass_rate``, ``seconds``). Nothing is
-    re-planned.
+    the verdicts written in: each validated grasp's ``validation`` (a
+    :class:`primgrasp.validation_record.VerdictRecord`: ``held``, ``reason``, ``margin``, every
+    push's displacement and rotation), ``validation`` at the top (a
+    :class:`primgrasp.validation_record.ValidationRecord`: ``protocol`` with every parameter,
+    counts, ``pass_rate``, ``seconds``). Nothing is re-planned.
 
     Args:
         result: a plan result (``pg.plan``, ``pg.load_results``).
@@ -118,20 +120,20 @@ def validate(
     )
     t2 = time.perf_counter()
     new = [
-        dataclasses.replace(g, validation=v.to_dict())
+        dataclasses.replace(g, validation=v.to_record())
         for g, v in zip(grasps, verdicts, strict=True)
     ] + list(result.grasps[n:])
     held = sum(v.held for v in verdicts)
-    record = {
-        "protocol": p.to_dict(),
-        "validated": n,
-        "held": held,
-        "pass_rate": held / n if n else None,
-        "setup_seconds": t1 - t0,
-        "seconds": t2 - t1,
-        "object_pieces": 0 if setup is None else len(setup.object.pieces),
-        "mujoco_version": _mujoco_version(),
-    }
+    record = ValidationRecord(
+        protocol=p.to_dict(),
+        validated=n,
+        held=held,
+        pass_rate=held / n if n else None,
+        setup_seconds=t1 - t0,
+        seconds=t2 - t1,
+        object_pieces=0 if setup is None else len(setup.object.pieces),
+        mujoco_version=_mujoco_version(),
+    )
     return dataclasses.replace(result, grasps=tuple(new), validation=record)
 
 

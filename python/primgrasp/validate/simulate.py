@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from primgrasp.validate.protocol import Protocol
+from primgrasp.validation_record import PushRecord, SqueezeRecord, VerdictRecord
 
 __all__ = ["DIRECTIONS", "Push", "Verdict", "run_exported", "run_protocol"]
 
@@ -73,28 +74,23 @@ class Verdict:
     pushes: tuple[Push, ...] = field(default_factory=tuple)
     margin: float = -1.0
 
+    def to_record(self) -> VerdictRecord:
+        """The results record: ``grasps[i].validation`` of a results file."""
+        return VerdictRecord(
+            self.held,
+            self.reason,
+            self.margin,
+            self.start_penetration,
+            SqueezeRecord(self.squeeze_displacement, self.squeeze_rotation),
+            tuple(
+                PushRecord(q.direction, q.displacement, q.rotation, q.seconds, tuple(q.frames))
+                for q in self.pushes
+            ),
+        )
+
     def to_dict(self) -> dict[str, Any]:
         """The schema form: ``grasps[i].validation`` of a results file."""
-        return {
-            "held": self.held,
-            "reason": self.reason,
-            "margin": self.margin,
-            "start_penetration": self.start_penetration,
-            "squeeze": {
-                "displacement": self.squeeze_displacement,
-                "rotation": self.squeeze_rotation,
-            },
-            "pushes": [
-                {
-                    "direction": q.direction,
-                    "displacement": q.displacement,
-                    "rotation": q.rotation,
-                    "seconds": q.seconds,
-                    "frames": [list(f) for f in q.frames],
-                }
-                for q in self.pushes
-            ],
-        }
+        return self.to_record().to_dict()
 
 
 def _rotation(xquat: np.ndarray, start: np.ndarray) -> float:

@@ -35,6 +35,7 @@ from primgrasp import drawing
 from primgrasp.extras import require
 from primgrasp.results import PlanResult
 from primgrasp.typed import OUTCOMES
+from primgrasp.validation_record import VerdictRecord
 
 GWS_CHOICES: tuple[str, ...] = ("force (torque = 0)", "torque (force = 0)", "custom axes")
 
@@ -240,12 +241,12 @@ class GraspViewer:
         self._reach_play.disabled = n == 0
         r = g.reach
         self._reach_md.content = (
-            f"{r['duration']:.1f} s, {len(r['path'])} waypoints, planned in"
-            f" {r['planning_time']:.2f} s"
-            if n
-            else "No reach path (`primgrasp reach`)."
+            "No reach path (`primgrasp reach`)."
             if r is None
-            else f"no_path: {r.get('reason', '')}"
+            else f"{r.duration or 0.0:.1f} s, {len(r.path or ())} waypoints, planned in"
+            f" {r.planning_time:.2f} s"
+            if n
+            else f"no_path: {r.reason or ''}"
         )
 
     def _reset_animation(self, g: Any) -> None:
@@ -657,15 +658,15 @@ def view_result(
     viewer.serve_forever()
 
 
-def _verdict_lines(v: dict | None) -> list[str]:
+def _verdict_lines(v: VerdictRecord | None) -> list[str]:
     """The physics check's verdict (primgrasp.validate) as panel lines; none when absent."""
     if v is None:
         return []
-    worst = max(v.get("pushes") or [{}], key=lambda q: q.get("displacement", 0.0))
-    head = "**held**" if v.get("held") else f"**not held** ({v.get('reason', '?')})"
+    worst = max(v.pushes, key=lambda q: q.displacement) if v.pushes else None
+    head = "**held**" if v.held else f"**not held** ({v.reason})"
     detail = (
-        f", worst push {worst['direction']}: {worst['displacement'] * 1e3:.1f} mm"
-        if "direction" in worst
-        else ""
+        ""
+        if worst is None
+        else f", worst push {worst.direction}: {worst.displacement * 1e3:.1f} mm"
     )
-    return ["", f"simulated: {head}, margin {v.get('margin', 0.0):+.2f}{detail}"]
+    return ["", f"simulated: {head}, margin {v.margin:+.2f}{detail}"]

@@ -68,11 +68,11 @@ def reach_frames(
     from primgrasp.reach import checker_for
 
     rec = grasp.reach
-    if rec is None or not rec.get("found"):
+    if rec is None or not rec.found or rec.path is None or rec.times is None:
         return []
-    path = np.array(rec["path"], dtype=np.float64)
-    times = np.array(rec["times"], dtype=np.float64)
-    phases: dict[str, list[int]] = rec["phases"]
+    path = np.array(rec.path, dtype=np.float64)
+    times = np.array(rec.times, dtype=np.float64)
+    phases = dict(rec.phases or {})
     grasp_index = int(phases["approach"][1])
     checker = checker_for(result, results_path)
     hand = hand_model(result).hand
