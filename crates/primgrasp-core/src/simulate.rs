@@ -13,7 +13,11 @@
 //! **Back-off** (docs/test-procedure.md). When no link touches the object after closing, or
 //! the quality is 0, the hand backs off `backoff_step` (4 mm) along -approach from the approach
 //! stop, re-opens to the preshape, is rejected on collision, and closes again; up to
-//! `backoff_max_steps` (20) times, accepting the first grasp with quality > 0.
+//! `backoff_max_steps` (20) times, accepting the first grasp with quality > 0. Each step's
+//! closing depends only on its palm pose, so inside a pool of several threads the steps after
+//! the first are offered to idle threads (rayon's `find_first`: in order on a busy pool,
+//! speculatively ahead on an idle one) and read back in order: the same verdict for any
+//! thread count, and a long candidate no longer holds up the end of a plan alone.
 
 use crate::closing::{ClosingModel, Stop, Touched};
 use crate::collision::{BodyKind, World};
@@ -123,6 +127,12 @@ pub struct TrialResult {
     /// The aperture (m) of the size-aware preshape the grasp started from
     /// ([`crate::sized_preshape`]), or `None` for the preshape's open state.
     pub preshape_aperture: Option<f64>,
+}
+
+/// One closing of a trial: its grasp and whether an obstacle stopped a finger.
+struct Attempt {
+    blocked: bool,
+    grasp: GraspState,
 }
 
 /// The arm check: the arm joint values that put the palm at a pose (plan frame), or `None`.
@@ -244,32 +254,76 @@ impl TrialContext<'_> {
         }
         let (stop, approach_distance) = self.approach(start, open);
         let dir = stop.rotation * Vec3::z();
-        let mut first: Option<GraspState> = None;
-        let (mut touched, mut blocked) = (false, false);
-        let mut tried = 0;
-        for k in 0..=self.settings.backoff_max_steps {
+        let max = self.settings.backoff_max_steps;
+        // One closing at back-off step k (module docs, "Back-off"): `None` where the retries end
+        // (the hand collides, or the arm cannot reach the step).
+        let attempt = |k: u32| -> Option<Attempt> {
             let palm = Pose::from_parts((stop.translation.vector - dir * (k as f64 * self.settings.backoff_step)).into(), stop.rotation);
             if k > 0 && self.hand_collides(&palm, open) {
-                break;
+                return None;
             }
             let arm_joints = self.arm_joints(&palm);
             if self.reach.is_some() && arm_joints.is_none() {
-                if k == 0 {
-                    return TrialResult { outcome: Outcome::Unreachable, backoff_steps: 0, approach_distance, grasp: None, preshape_aperture: None };
-                }
-                break;
+                return None;
             }
-            tried = k;
             let (closed, stops) = self.close(&palm, open, preshape);
-            blocked |= stops.iter().any(|s| matches!(s, Stop::Touch { touched: Touched::Body(BodyKind::Obstacle(_)), .. }));
+            let blocked = stops.iter().any(|s| matches!(s, Stop::Touch { touched: Touched::Body(BodyKind::Obstacle(_)), .. }));
             let mut g = self.evaluate(&palm, closed, stops);
             g.arm_joints = arm_joints;
-            touched |= g.contacts.iter().any(|c| c.body == BodyKind::Object);
-            if g.quality > 0.0 {
-                return TrialResult { outcome: Outcome::Ok, backoff_steps: k, approach_distance, grasp: Some(g), preshape_aperture: None };
+            Some(Attempt { blocked, grasp: g })
+        };
+        let Some(at_stop) = attempt(0) else {
+            // Step 0 never collides (the approach stops short of every body), so only the arm
+            // ends it.
+            return TrialResult { outcome: Outcome::Unreachable, backoff_steps: 0, approach_distance, grasp: None, preshape_aperture: None };
+        };
+        let mut first: Option<GraspState> = None;
+        let (mut touched, mut blocked) = (false, false);
+        let mut tried = 0;
+        let mut take = |k: u32, a: Attempt| -> Option<TrialResult> {
+            tried = k;
+            blocked |= a.blocked;
+            touched |= a.grasp.contacts.iter().any(|c| c.body == BodyKind::Object);
+            if a.grasp.quality > 0.0 {
+                return Some(TrialResult { outcome: Outcome::Ok, backoff_steps: k, approach_distance, grasp: Some(a.grasp), preshape_aperture: None });
             }
             if first.is_none() {
-                first = Some(g);
+                first = Some(a.grasp);
+            }
+            None
+        };
+        if let Some(done) = take(0, at_stop) {
+            return done;
+        }
+        // The retries, in order, up to the first that is accepted or ends them. Inside a pool of
+        // several threads they are offered to idle threads (rayon's `find_first` runs them in
+        // order on a busy pool, and another thread takes later ones only when it has nothing
+        // else to do); the verdict is read in order either way, so it is the same.
+        if rayon::current_thread_index().is_some() && rayon::current_num_threads() > 1 && max > 0 {
+            use rayon::prelude::*;
+            let slots: Vec<std::sync::OnceLock<Option<Attempt>>> = (0..max).map(|_| std::sync::OnceLock::new()).collect();
+            let end = (1..=max)
+                .into_par_iter()
+                .find_first(|&k| {
+                    let a = attempt(k);
+                    let ends = a.as_ref().is_none_or(|a| a.grasp.quality > 0.0);
+                    let _ = slots[k as usize - 1].set(a);
+                    ends
+                })
+                .unwrap_or(max);
+            for (i, slot) in slots.into_iter().enumerate().take(end as usize) {
+                let a = slot.into_inner().expect("find_first examined every step before the one it found");
+                let Some(a) = a else { break };
+                if let Some(done) = take(i as u32 + 1, a) {
+                    return done;
+                }
+            }
+        } else {
+            for k in 1..=max {
+                let Some(a) = attempt(k) else { break };
+                if let Some(done) = take(k, a) {
+                    return done;
+                }
             }
         }
         let outcome = if blocked {

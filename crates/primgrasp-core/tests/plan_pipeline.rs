@@ -140,3 +140,22 @@ fn only_the_first_rejected_grasps_are_kept_whatever_the_threads() {
         assert_eq!(r.ranking, full.ranking);
     }
 }
+
+#[test]
+fn retries_offered_to_idle_threads_give_the_same_plan_for_any_thread_count() {
+    // A box on which many candidates back off (so the retries run, in parallel when a pool
+    // thread is idle): every trial is the same, bit for bit, for 1, 2 and 3 threads.
+    let scene = common::box_scene([0.03, 0.05, 0.09], "glass");
+    let run = |threads| plan(&scene, &PlanOptions { threads, ..Default::default() }).unwrap();
+    let one = run(1);
+    let retries: u32 = one.trials.iter().map(|t| t.backoff_steps).sum();
+    assert!(retries >= 20, "only {retries} retries: the parallel retries are not exercised");
+    for threads in [2, 3] {
+        let r = run(threads);
+        assert_eq!(r.ranking, one.ranking, "{threads} threads");
+        for (a, b) in one.trials.iter().zip(&r.trials) {
+            assert_eq!((a.outcome, a.backoff_steps), (b.outcome, b.backoff_steps), "{threads} threads");
+            assert_eq!(a.grasp, b.grasp, "{threads} threads");
+        }
+    }
+}
