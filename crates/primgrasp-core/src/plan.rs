@@ -368,7 +368,10 @@ pub fn plan_with(scene: &Scene, options: &PlanOptions, hooks: PlanHooks<'_>) -> 
     for batch in candidates.chunks(BATCH) {
         let done: Option<Vec<TrialResult>> = match &pool {
             None => batch.iter().map(run).collect(),
-            Some(pool) => pool.install(|| batch.par_iter().map(run).collect()),
+            // One candidate per job: rayon's default splits a plan's few dozen candidates into
+            // runs that a thread folds alone, and the last run held up the end (bench/README.md,
+            // "Two threads").
+            Some(pool) => pool.install(|| batch.par_iter().with_max_len(1).map(run).collect()),
         };
         for mut t in done.ok_or(PlanError::Cancelled)? {
             if t.outcome != Outcome::Ok && t.grasp.is_some() {
