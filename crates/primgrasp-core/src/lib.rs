@@ -12,6 +12,7 @@ pub(crate) mod mesh_proximity;
 #[cfg(test)]
 mod mesh_proximity_tests;
 pub mod object;
+pub mod phase_clock;
 pub mod plan;
 pub mod primitives;
 pub mod quality;

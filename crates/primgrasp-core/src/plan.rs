@@ -14,6 +14,7 @@ use crate::collision::BodyKind;
 use crate::hand::{HandModel, LinkId};
 use crate::material::{FrictionTable, UnknownMaterialPair};
 use crate::object::GraspObject;
+use crate::phase_clock::PhaseClock;
 use crate::primitives::rules::{generate_all_with, START_DISTANCE};
 use crate::primitives::Conventions;
 use crate::primitives::sampling::{Density, SamplingError, SamplingParams};
@@ -266,11 +267,14 @@ pub struct PlanHooks<'a> {
     /// starts and the plan returns [`PlanError::Cancelled`]. Candidates already running finish,
     /// so the plan stops within about one candidate's time per thread.
     pub cancel: Option<&'a AtomicBool>,
+    /// When given, every trial adds the time of each of its phases to it (the profile of
+    /// bench/README.md; `examples/profile_phases.rs`).
+    pub phases: Option<&'a PhaseClock>,
 }
 
 impl std::fmt::Debug for PlanHooks<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("PlanHooks").field("progress", &self.progress.is_some()).field("cancel", &self.cancel).finish()
+        f.debug_struct("PlanHooks").field("progress", &self.progress.is_some()).field("cancel", &self.cancel).field("phases", &self.phases.is_some()).finish()
     }
 }
 
@@ -324,7 +328,7 @@ pub fn plan_with(scene: &Scene, options: &PlanOptions, hooks: PlanHooks<'_>) -> 
     if !sim.max_approach.is_finite() {
         sim.max_approach = START_DISTANCE + 2.0 * scene.object.bounding_radius();
     }
-    let ctx = TrialContext::new(
+    let mut ctx = TrialContext::new(
         &scene.hand,
         &world,
         &friction,
@@ -338,6 +342,7 @@ pub fn plan_with(scene: &Scene, options: &PlanOptions, hooks: PlanHooks<'_>) -> 
         sim,
         if scene.workcell.arm.is_some() { Some(&reach) } else { None },
     );
+    ctx.phases = hooks.phases;
     let sized = options.sized_preshape.applies(scene.workcell.obstacles.len());
     let tested = AtomicUsize::new(0);
     let run = |c: &Candidate| {

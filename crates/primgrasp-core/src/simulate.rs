@@ -24,6 +24,7 @@ use crate::collision::{BodyKind, World};
 use crate::contacts::{find_contacts, ContactSettings, GraspContact};
 use crate::hand::{HandModel, HandState, LinkId, Preshape};
 use crate::math::{Pose, Vec3};
+use crate::phase_clock::{timed, Phase, PhaseClock};
 use crate::quality::{ContactPoint, QualityMeasure, WrenchParams};
 use crate::primitives::Primitive;
 use crate::sized_preshape::Outline;
@@ -157,6 +158,8 @@ pub struct TrialContext<'a> {
     pub reach: Option<&'a ReachFn<'a>>,
     /// The hand's closing constants ([`ClosingModel::new`]).
     pub closing: ClosingModel,
+    /// When given, the time of each phase of every trial is added to it ([`PhaseClock`]).
+    pub phases: Option<&'a PhaseClock>,
 }
 
 impl<'a> TrialContext<'a> {
@@ -172,7 +175,7 @@ impl<'a> TrialContext<'a> {
         reach: Option<&'a ReachFn<'a>>,
     ) -> Self {
         let closing = ClosingModel::new(hand, settings.gap);
-        Self { hand, world, friction, wrench_params, measure, settings, reach, closing }
+        Self { hand, world, friction, wrench_params, measure, settings, reach, closing, phases: None }
     }
 }
 
@@ -198,13 +201,13 @@ impl TrialContext<'_> {
 
     /// Contacts and quality of the hand at `palm` and `state`.
     pub fn evaluate(&self, palm: &Pose, state: HandState, stops: Vec<Stop>) -> GraspState {
-        let contacts = find_contacts(self.hand, &state, palm, self.world, &self.settings.contacts, self.friction);
+        let contacts = timed(self.phases, Phase::Contacts, || find_contacts(self.hand, &state, palm, self.world, &self.settings.contacts, self.friction));
         let on_object: Vec<ContactPoint> = contacts
             .iter()
             .filter(|c| c.body == BodyKind::Object)
             .map(|c| ContactPoint::new(c.point, c.normal, c.friction))
             .collect();
-        let quality = if on_object.is_empty() { 0.0 } else { self.measure.evaluate(&on_object, &self.wrench_params) };
+        let quality = if on_object.is_empty() { 0.0 } else { timed(self.phases, Phase::Quality, || self.measure.evaluate(&on_object, &self.wrench_params)) };
         GraspState { palm_pose: *palm, joints: state, contacts, quality, stops, arm_joints: None }
     }
 
@@ -249,24 +252,24 @@ impl TrialContext<'_> {
         if self.reach.is_some() && self.arm_joints(start).is_none() {
             return reject(Outcome::Unreachable);
         }
-        if self.hand_collides(start, open) {
+        if timed(self.phases, Phase::StartCheck, || self.hand_collides(start, open)) {
             return reject(Outcome::StartCollision);
         }
-        let (stop, approach_distance) = self.approach(start, open);
+        let (stop, approach_distance) = timed(self.phases, Phase::Approach, || self.approach(start, open));
         let dir = stop.rotation * Vec3::z();
         let max = self.settings.backoff_max_steps;
         // One closing at back-off step k (module docs, "Back-off"): `None` where the retries end
         // (the hand collides, or the arm cannot reach the step).
         let attempt = |k: u32| -> Option<Attempt> {
             let palm = Pose::from_parts((stop.translation.vector - dir * (k as f64 * self.settings.backoff_step)).into(), stop.rotation);
-            if k > 0 && self.hand_collides(&palm, open) {
+            if k > 0 && timed(self.phases, Phase::StartCheck, || self.hand_collides(&palm, open)) {
                 return None;
             }
             let arm_joints = self.arm_joints(&palm);
             if self.reach.is_some() && arm_joints.is_none() {
                 return None;
             }
-            let (closed, stops) = self.close(&palm, open, preshape);
+            let (closed, stops) = timed(self.phases, Phase::Closing, || self.close(&palm, open, preshape));
             let blocked = stops.iter().any(|s| matches!(s, Stop::Touch { touched: Touched::Body(BodyKind::Obstacle(_)), .. }));
             let mut g = self.evaluate(&palm, closed, stops);
             g.arm_joints = arm_joints;
@@ -338,6 +341,6 @@ impl TrialContext<'_> {
 
     /// The arm configuration chosen for palm pose `palm`, when the scene has an arm.
     fn arm_joints(&self, palm: &Pose) -> Option<Vec<f64>> {
-        self.reach.and_then(|r| r(palm))
+        self.reach.and_then(|r| timed(self.phases, Phase::Arm, || r(palm)))
     }
 }

@@ -33,7 +33,7 @@ fn a_cancelled_plan_stops_and_says_so() {
         // Cancelled before it starts: nothing is tested.
         let done = AtomicUsize::new(0);
         let count = |n: usize| done.store(n, Ordering::Relaxed);
-        let r = plan_with(&scene, &options, PlanHooks { progress: Some(&count), cancel: Some(&AtomicBool::new(true)) });
+        let r = plan_with(&scene, &options, PlanHooks { progress: Some(&count), cancel: Some(&AtomicBool::new(true)), phases: None });
         assert!(matches!(r, Err(PlanError::Cancelled)), "{threads} threads");
         assert_eq!(done.load(Ordering::Relaxed), 0);
         // Cancelled from another thread after a few candidates: it stops short of all. (A
@@ -51,7 +51,7 @@ fn a_cancelled_plan_stops_and_says_so() {
                     cancel.store(true, Ordering::Relaxed);
                 });
                 let count = |n: usize| done.store(n, Ordering::Relaxed);
-                let r = plan_with(&scene, &options, PlanHooks { progress: Some(&count), cancel: Some(&cancel) });
+                let r = plan_with(&scene, &options, PlanHooks { progress: Some(&count), cancel: Some(&cancel), phases: None });
                 returned.store(true, Ordering::Relaxed);
                 r
             });

@@ -727,7 +727,7 @@ fn plan_scene<'py>(
         let (scene, counter, cancel, options) = (scene.clone(), counter.clone(), cancel.clone(), options.clone());
         std::thread::spawn(move || {
             let progress = |n: usize| counter.store(n, Ordering::Relaxed);
-            core_plan::plan_with(&scene, &options, core_plan::PlanHooks { progress: Some(&progress), cancel: Some(&cancel) })
+            core_plan::plan_with(&scene, &options, core_plan::PlanHooks { progress: Some(&progress), cancel: Some(&cancel), phases: None })
         })
     };
     let mut reported = usize::MAX;
