@@ -3,6 +3,7 @@ one pipeline, errors name the file and the field, and the Barrett's plans are pi
 
 from __future__ import annotations
 
+import json
 import textwrap
 from pathlib import Path
 
@@ -68,11 +69,22 @@ materials: {"*": rubber}
 """
 
 
+# Every candidate's outcome and back-off step in the same plans (tests/pin_barrett_plans.py
+# wrote it; bench/README.md lists every candidate a re-pin changed, and why).
+BARRETT_PLANS = json.loads((Path(__file__).parent / "data" / "barrett_plans.json").read_text())
+
+
 @pytest.mark.parametrize("name", sorted(BARRETT_PINS))
 def test_barrett_plans_are_unchanged(name: str) -> None:
     tested, fc, cand, quality, position = BARRETT_PINS[name]
     r = pg.plan(pg.example_scene(name), threads=1)
     assert (r.summary.tested, r.summary.force_closure) == (tested, fc)
+    pinned = BARRETT_PLANS["plans"][name]
+    for field in ("outcomes", "backoff_steps"):
+        now = [c.outcome if field == "outcomes" else c.backoff_steps for c in r.candidates]
+        assert len(now) == len(pinned[field])
+        changed = [i for i, (a, b) in enumerate(zip(now, pinned[field], strict=True)) if a != b]
+        assert not changed, f"{field} changed in candidates {changed}"
     best = r.grasps[0]
     assert best.candidate == cand
     assert abs(best.quality - quality) < 1e-9
