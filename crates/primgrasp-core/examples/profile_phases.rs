@@ -3,12 +3,13 @@
 //!
 //! ```text
 //! python bench/scene_json.py mug > /tmp/mug.json
-//! cargo run --release -p primgrasp-core --example profile_phases -- /tmp/mug.json [repeat]
+//! cargo run --release -p primgrasp-core --example profile_phases -- /tmp/mug.json [repeat] [hand]
 //! ```
 //!
 //! The JSON is an object's mesh, primitives, material, mass and centre of gravity
-//! (`bench/scene_json.py` documents it); the plan is the Barrett's on the isolated object at the
-//! default density, as `pg.plan(pg.example_scene(NAME), threads=1)` runs it, and the example
+//! (`bench/scene_json.py` documents it); the plan is the Barrett's (or the built-in `hand`'s) on
+//! the isolated object at the default density, as `pg.plan(pg.example_scene(NAME), threads=1)`
+//! (or `pg.plan(pg.compile_scene(pg.example_scene(NAME), hand), threads=1)`) runs it, and the example
 //! prints the counts and the best quality so the two can be compared. Of `repeat` plans (default
 //! 5) the fastest is shown, as a Markdown table: each phase's calls, total time, share of the
 //! plan and time per call, and the rest of the plan (candidates, the world's query structures,
@@ -18,7 +19,8 @@
 use primgrasp_core::math::{pose_from_wxyz, Pt3};
 use primgrasp_core::phase_clock::{Phase, PhaseClock};
 use primgrasp_core::plan::{plan_with, PlanHooks};
-use primgrasp_core::{barrett_bh8, FrictionTable, GraspObject, PlanOptions, Primitive, PrimitiveShape, Scene};
+use primgrasp_core::hand::{builtin, BUILTIN_HANDS};
+use primgrasp_core::{FrictionTable, GraspObject, PlanOptions, Primitive, PrimitiveShape, Scene};
 use serde::Deserialize;
 
 /// The object as `bench/scene_json.py` writes it.
@@ -66,7 +68,7 @@ fn load(path: &str) -> Result<GraspObject, String> {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let Some(path) = args.get(1) else {
-        eprintln!("usage: profile_phases OBJECT.json [repeat]   (python bench/scene_json.py NAME > OBJECT.json)");
+        eprintln!("usage: profile_phases OBJECT.json [repeat] [hand]   (python bench/scene_json.py NAME > OBJECT.json)");
         std::process::exit(2);
     };
     let repeat: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5).max(1);
@@ -74,7 +76,12 @@ fn main() {
         eprintln!("{e}");
         std::process::exit(1);
     });
-    let scene = Scene::isolated(barrett_bh8(), object, FrictionTable::default());
+    let hand_name = args.get(3).map_or("barrett_bh8", String::as_str);
+    let Some(hand) = builtin(hand_name) else {
+        eprintln!("hand: expected one of {}, got {hand_name:?}", BUILTIN_HANDS.join(", "));
+        std::process::exit(2);
+    };
+    let scene = Scene::isolated(hand, object, FrictionTable::default());
     let options = PlanOptions { threads: 1, ..Default::default() };
     let mut best: Option<(f64, PhaseClock, String)> = None;
     let mut plain = f64::INFINITY;
@@ -97,7 +104,7 @@ fn main() {
         }
     }
     let (wall, clock, line) = best.expect("at least one plan ran");
-    println!("{path}: {line}; fastest of {repeat} plans: {:.1} ms with the clock, {:.1} ms without\n", wall * 1e3, plain * 1e3);
+    println!("{path}, {hand_name}: {line}; fastest of {repeat} plans: {:.1} ms with the clock, {:.1} ms without\n", wall * 1e3, plain * 1e3);
     println!("| phase | calls | ms | share | us per call |");
     println!("|---|---:|---:|---:|---:|");
     let mut timed = 0.0;

@@ -7,7 +7,8 @@
 //! - `intersects`: any piece overlaps any body;
 //! - `distance`: the smallest distance from a link to any body (0 when overlapping);
 //! - `sweep`: the first time of impact of a link moving in a straight line (parry's linear
-//!   shape cast, exact up to `target_distance`);
+//!   shape cast, exact up to `target_distance`; against a mesh with tighter culling,
+//!   `mesh_sweep`);
 //! - `contacts`: every mesh triangle within a threshold of a link, with the closest points.
 
 use parry3d_f64::query::{self, ClosestPoints, ShapeCastOptions};
@@ -16,6 +17,7 @@ use parry3d_f64::shape::{SharedShape, TriMesh};
 use crate::hand::Link;
 use crate::mesh_proximity::{box_axes_lower_bound, certified_distance, distance_piece_mesh, triangles_near, PieceBox, TriangleNormals};
 use crate::math::{Pose, Pt3, Vec3};
+use crate::mesh_sweep::cast_piece_mesh;
 use crate::support::OctantSupport;
 
 /// What a body is in the scene.
@@ -209,10 +211,14 @@ impl World {
         for p in &link.pieces {
             let pp = pose * p.local;
             for b in &self.bodies {
-                let hit = query::cast_shapes(&pp, dir, p.shape.as_ref(), &b.pose, &Vec3::zeros(), b.shape.as_ref(), options);
-                if let Ok(Some(h)) = hit {
-                    if best.is_none_or(|(t, _)| h.time_of_impact < t) {
-                        best = Some((h.time_of_impact, b.kind));
+                let toi = match b.shape.as_trimesh() {
+                    // parry's time, bit for bit, from fewer triangle casts.
+                    Some(mesh) => cast_piece_mesh(&pp, dir, p.shape.as_ref(), &b.pose, mesh, &b.triangle_normals(mesh), options),
+                    None => query::cast_shapes(&pp, dir, p.shape.as_ref(), &b.pose, &Vec3::zeros(), b.shape.as_ref(), options).ok().flatten().map(|h| h.time_of_impact),
+                };
+                if let Some(t) = toi {
+                    if best.is_none_or(|(bt, _)| t < bt) {
+                        best = Some((t, b.kind));
                     }
                 }
             }

@@ -11,6 +11,9 @@ pub mod math;
 pub(crate) mod mesh_proximity;
 #[cfg(test)]
 mod mesh_proximity_tests;
+pub(crate) mod mesh_sweep;
+#[cfg(test)]
+mod mesh_sweep_tests;
 pub mod object;
 pub mod phase_clock;
 pub mod plan;

@@ -96,6 +96,24 @@ impl PieceBox {
         }
     }
 
+    /// The box's centre (mesh frame).
+    #[inline]
+    pub fn centre(&self) -> Pt3 {
+        self.centre
+    }
+
+    /// The box's axis `k` (unit, mesh frame).
+    #[inline]
+    pub fn axis(&self, k: usize) -> Vec3 {
+        self.axes[k]
+    }
+
+    /// The box's half extent along its axis `k` (m).
+    #[inline]
+    pub fn half_extent(&self, k: usize) -> f64 {
+        self.half[k]
+    }
+
     /// The axis-aligned box (mesh frame) around the piece's box grown by `margin`.
     pub fn query_aabb(&self, margin: f64) -> Aabb {
         let [a, b, c] = &self.axes;
