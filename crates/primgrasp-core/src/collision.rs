@@ -15,7 +15,7 @@ use parry3d_f64::query::{self, ClosestPoints, ShapeCastOptions};
 use parry3d_f64::shape::{SharedShape, TriMesh};
 
 use crate::hand::Link;
-use crate::mesh_proximity::{box_axes_lower_bound, certified_distance, distance_piece_mesh, triangles_near, PieceBox, TriangleNormals};
+use crate::mesh_proximity::{box_axes_lower_bound, certified_distance, distance_piece_mesh, piece_intersects_mesh, triangles_near, PieceBox, TriangleNormals};
 use crate::math::{Pose, Pt3, Vec3};
 use crate::mesh_sweep::cast_piece_mesh;
 use crate::support::OctantSupport;
@@ -112,7 +112,12 @@ impl World {
         link.pieces.iter().any(|p| {
             let pp = pose * p.local;
             self.bodies.iter().any(|b| {
-                query::intersection_test(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref()).unwrap_or(true)
+                let crosses = match b.shape.as_trimesh() {
+                    // parry's verdict, from fewer triangle tests.
+                    Some(mesh) => piece_intersects_mesh(&pp, p.shape.as_ref(), &b.pose, mesh, &b.triangle_normals(mesh)),
+                    None => query::intersection_test(&pp, p.shape.as_ref(), &b.pose, b.shape.as_ref()).unwrap_or(true),
+                };
+                crosses
                     || b.solid.as_ref().is_some_and(|s| {
                         let inside = pose * p.inside;
                         let local = b.pose.inverse_transform_point(&inside);

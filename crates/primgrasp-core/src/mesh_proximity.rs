@@ -214,6 +214,32 @@ pub fn triangles_near(bx: &PieceBox, mesh: &TriMesh, normals: &TriangleNormals, 
     }
 }
 
+/// A triangle is skipped by [`piece_intersects_mesh`] only when the separating-axis bound puts
+/// the piece at least this far from it (m): far above the tolerance of parry's GJK verdicts.
+pub const INTERSECTION_SLACK: f64 = 1e-9;
+
+/// Whether the convex `piece` at `piece_pose` overlaps `mesh` at `mesh_pose` (both in one
+/// frame): `query::intersection_test(piece_pose, piece, mesh_pose, mesh)`'s verdict, from fewer
+/// triangle tests. parry tests every triangle whose box meets the piece's axis-aligned box; here
+/// a BVH box farther than [`INTERSECTION_SLACK`] from the piece's own box along its axes, and a
+/// triangle whose separating-axis bound (step 2) exceeds it, are skipped: the piece's box, which
+/// contains the piece, is apart from them, so parry's test would find no overlap there either.
+/// The piece's pose in the mesh's frame is composed as parry's query composes it, so each
+/// remaining triangle's test is parry's own computation.
+pub fn piece_intersects_mesh(piece_pose: &Pose, piece: &dyn Shape, mesh_pose: &Pose, mesh: &TriMesh, normals: &TriangleNormals) -> bool {
+    let rel = piece_pose.inv_mul(mesh_pose).inverse();
+    let aabb = piece.compute_aabb(&rel);
+    let bx = PieceBox::new(piece, &rel);
+    let keep = |node: &BvhNode| {
+        let b = node.aabb();
+        b.intersects(&aabb) && bx.aabb_gap(&b) <= INTERSECTION_SLACK
+    };
+    mesh.bvh().leaves(keep).any(|i| {
+        let tri = mesh.triangle(i);
+        bx.lower_bound(&tri, normals.get(i)) <= INTERSECTION_SLACK && DefaultQueryDispatcher.intersection_test(&rel, &tri, piece) == Ok(true)
+    })
+}
+
 /// Margin-limited closest points between the convex `piece` at `piece_pose` and `mesh` at
 /// `mesh_pose` (both in the plan frame): `Intersecting`, `WithinMargin(on piece, on mesh)` in
 /// the plan frame when the distance is at most `margin` (m), or `Disjoint`. See the module

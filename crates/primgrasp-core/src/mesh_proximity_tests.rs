@@ -109,3 +109,47 @@ fn certified_distances_of_parallel_faces_are_exact_lower_bounds() {
     }
     assert!(checked > 250);
 }
+
+#[test]
+fn the_culled_intersection_test_gives_parrys_verdict() {
+    // Random poses in and around a curved and a flat mesh, and the same pieces moved to touch
+    // the surface within 1e-12 to 1e-6 m (from either side): the same verdict as parry's
+    // unculled test in every case.
+    use primgrasp_core::mesh_proximity::piece_intersects_mesh;
+    let mut rng = Rng(22);
+    let meshes = [trimesh(common::cylinder_mesh(0.04, 0.1, 48)), trimesh(common::box_mesh([0.06, 0.2, 0.03]))];
+    let pieces = [
+        ConvexPiece::aabb([-0.01, -0.005, 0.0], [0.01, 0.005, 0.05]).unwrap(),
+        ConvexPiece::hull(&[Pt3::new(0.0, 0.0, 0.0), Pt3::new(0.02, 0.0, 0.0), Pt3::new(0.0, 0.015, 0.0), Pt3::new(0.0, 0.0, 0.04), Pt3::new(0.015, 0.01, 0.03)], &Pose::identity())
+            .unwrap(),
+    ];
+    let (mut overlapping, mut apart, mut grazing) = (0, 0, 0);
+    for case in 0..4000 {
+        let mesh = &meshes[case % 2];
+        let normals = TriangleNormals::of(mesh);
+        let piece = &pieces[case / 2 % 2];
+        let mesh_pose = random_pose(&mut rng, 0.01);
+        let mut piece_pose = random_pose(&mut rng, 0.09) * piece.local;
+        if case % 3 == 0 {
+            // Slide the piece along the closest points' direction until it is `gap` from the
+            // surface (negative: into it).
+            if let Ok(ClosestPoints::WithinMargin(a, b)) = query::closest_points(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, 1.0) {
+                let d = (b - a).norm();
+                if d > 1e-6 {
+                    let gap = [1e-12, -1e-12, 1e-9, -1e-9, 1e-6][case / 3 % 5];
+                    piece_pose = Pose::from_parts(Translation3::from(piece_pose.translation.vector + (b - a) * ((d - gap) / d)), piece_pose.rotation);
+                    grazing += 1;
+                }
+            }
+        }
+        let ours = piece_intersects_mesh(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, &normals);
+        let reference = query::intersection_test(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh).unwrap();
+        assert_eq!(ours, reference, "case {case}");
+        if ours {
+            overlapping += 1;
+        } else {
+            apart += 1;
+        }
+    }
+    assert!(overlapping > 300 && apart > 300 && grazing > 800, "overlapping {overlapping}, apart {apart}, grazing {grazing}");
+}
