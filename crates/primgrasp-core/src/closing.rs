@@ -30,7 +30,8 @@
 //! at the current state). With `d_L` the distance to the nearest body, the step
 //! `ds = min over L of (d_L - gap/2) / B_L` cannot make a link touch. Near a body a longer step
 //! is tried, towards the Newton estimate from the closest points' approach speed and at most
-//! twice the safe one; such a step moves a link at most twice its clearance, far less than any
+//! twice the safe one (twice the safe one when no link near a body approaches it, as a finger
+//! sliding along a face: there the estimate is unbounded); such a step moves a link at most twice its clearance, far less than any
 //! link's thickness, so an overlap is seen at the next query and the step is taken back and
 //! replaced by the safe one. A group of prismatic joints only translates its links (every point
 //! by the same vector): its step is the exact linear sweep of each link to `gap/2` (parry's
@@ -290,12 +291,14 @@ fn newton_step(witness: &(Pt3, Pt3), gap: f64, velocity: Vec3) -> Option<f64> {
 }
 
 /// The step taken: the safe one, lengthened toward the Newton estimate by at most a factor of
-/// `ACCELERATION` (module docs).
+/// `ACCELERATION` (module docs); `newton` is `None` when every link is near a body and none
+/// approaches it, an unbounded estimate, so the step is the full factor.
 fn accelerated_step(safe: f64, newton: Option<f64>) -> f64 {
     const ACCELERATION: f64 = 2.0;
     match newton {
         Some(n) if n > safe => n.min(ACCELERATION * safe),
-        _ => safe,
+        Some(_) => safe,
+        None => ACCELERATION * safe,
     }
 }
 
