@@ -62,3 +62,21 @@ fn jaws_closing_on_nothing_stop_a_gap_apart() {
     assert!((q[0] - q[1]).abs() < 1e-12, "{q:?}");
     assert!(stops.contains(&Stop::Touch { link: LinkId(1), touched: Touched::Link(LinkId(2)) }), "{stops:?}");
 }
+
+#[test]
+fn fingers_sliding_along_a_face_do_not_run_out_of_rounds() {
+    // Boxes of a phone's proportions, whose fingers close along their long faces: with the
+    // safe step alone where no near link approaches the mesh, fingers of these plans stopped
+    // part-way when their 400 rounds ran out (bench/README.md, "twice the safe step where
+    // nothing approaches"). No closing of the final grasps ends on the budget.
+    use primgrasp_core::plan::{plan, PlanOptions};
+    for size in [[0.056, 0.198, 0.026], [0.056, 0.2, 0.05], [0.03, 0.12, 0.02]] {
+        let scene = common::box_scene(size, "glass");
+        let r = plan(&scene, &PlanOptions { threads: 1, ..Default::default() }).unwrap();
+        let out: Vec<usize> = (0..r.trials.len())
+            .filter(|&i| r.trials[i].grasp.as_ref().is_some_and(|g| g.stops.iter().any(|s| matches!(s, Stop::Budget { .. }))))
+            .collect();
+        eprintln!("{size:?}: {} trials, budget stops in {out:?}", r.trials.len());
+        assert!(out.is_empty(), "{size:?}: candidates {out:?} ran out of closing rounds");
+    }
+}
