@@ -71,14 +71,41 @@ def test_each_record_is_written_as_the_untyped_dict_was(section: str) -> None:
     assert _text(record.to_dict()) == _text(DATA[section])  # keys in the same order too
 
 
+def _same_record(ran: Any, want: Any, where: str = "") -> None:
+    """``ran`` has ``want``'s structure (the same keys in the same order, the same lengths and
+    types) and its values, floats within 2e-6 (absolute, or relative above 1): what a physics
+    record keeps from one MuJoCo release to the next, whose arithmetic moves the last digits
+    of a margin or of a frame rounded to 1e-6."""
+    if isinstance(want, dict):
+        assert isinstance(ran, dict) and list(ran) == list(want), f"{where}: keys {list(ran)}"
+        for k in want:
+            _same_record(ran[k], want[k], f"{where}.{k}")
+    elif isinstance(want, list):
+        assert isinstance(ran, list) and len(ran) == len(want), f"{where}: length"
+        for i, (a, b) in enumerate(zip(ran, want, strict=True)):
+            _same_record(a, b, f"{where}[{i}]")
+    elif isinstance(want, float) and not isinstance(ran, bool):
+        assert isinstance(ran, (int, float)), f"{where}: {ran!r}"
+        assert abs(ran - want) <= 2e-6 * max(1.0, abs(want)), f"{where}: {ran} against {want}"
+    else:
+        assert type(ran) is type(want) and ran == want, f"{where}: {ran!r} against {want!r}"
+
+
 def test_a_plan_is_recorded_as_before(planned: PlanResult) -> None:
+    import mujoco
+
     d = planned.to_dict()
     v, r = planned.validation, planned.reach
     assert v is not None and r is not None
-    assert _text(_clocks_from(d["validation"], DATA["validation"])) == _text(DATA["validation"])
-    assert _text(_clocks_from(d["reach"], DATA["reach"])) == _text(DATA["reach"])
+    # The physics sections: the record names the MuJoCo that ran it (the fixture's was
+    # 4.1.0), and a newer one must give the same verdicts and, to 2e-6, the same figures.
+    assert d["validation"]["mujoco_version"] == mujoco.__version__
+    ran = {**d["validation"], "mujoco_version": DATA["validation"]["mujoco_version"]}
+    _same_record(_clocks_from(ran, DATA["validation"]), DATA["validation"], "validation")
     g = d["grasps"][0]
-    assert _text(g["validation"]) == _text(DATA["grasp_validation"])
+    _same_record(g["validation"], DATA["grasp_validation"], "grasps[0].validation")
+    # The reach planner's (OMPL, seeded): exactly as before.
+    assert _text(_clocks_from(d["reach"], DATA["reach"])) == _text(DATA["reach"])
     assert _text(_clocks_from(g["reach"], DATA["grasp_reach"])) == _text(DATA["grasp_reach"])
     assert d["summary"]["held"] == v.held and d["summary"]["pass_rate"] == v.pass_rate
 
