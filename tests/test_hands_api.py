@@ -18,16 +18,18 @@ from primgrasp.scene import SceneError, scene_from_dict
 # quality and palm position (m). Pinned before the hand became data (commit ff06eb1); the
 # qualities of the mug's and the airplane's best grasps re-pinned when closing got a larger
 # clearance bound in hollows of the body, which moves where fingers stop within the 0.1 mm gap
-# (bench/README.md, "Closing, step 2": the same counts, candidates and positions).
+# (bench/README.md, "Closing, step 2": the same counts, candidates and positions), and all four
+# again when closing took certified steps where its step cap binds (bench/README.md, "Closing:
+# certified steps": the same counts, outcomes, back-off steps, candidates and positions).
 BARRETT_PINS = {
-    "mug": (68, 46, 20, 0.1866015049671521, (0.0, 0.05869509120052624, 0.0)),
-    "phone": (52, 32, 25, 0.11516637778266918, (0.0, 0.00021812545236535308, -0.05551648461056055)),
-    "flask": (128, 36, 8, 0.045619101988979095, (-0.06966089672886756, 0.0, -0.06777899694102199)),
+    "mug": (68, 46, 20, 0.1865918350278669, (0.0, 0.05869509120052624, 0.0)),
+    "phone": (52, 32, 25, 0.1151663644926398, (0.0, 0.00021812545236535308, -0.05551648461056055)),
+    "flask": (128, 36, 8, 0.0455131375842987, (-0.06966089672886756, 0.0, -0.06777899694102199)),
     "airplane": (
         88,
         29,
         1,
-        0.01666267144369956,
+        0.016653606220289326,
         (0.17710000004385912, 0.0, -0.014082153503683793),
     ),
 }

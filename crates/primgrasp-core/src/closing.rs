@@ -37,6 +37,17 @@
 //! by the same vector): its step is the exact linear sweep of each link to `gap/2` (parry's
 //! shape cast, as the approach uses), in one query instead of many.
 //!
+//! **Certified steps.** Where the cap binds (a link near a body, and the Newton estimate asks
+//! for more than twice the safe step, or nothing approaches: a finger sliding along a face), a
+//! longer step is tried and taken only when it is proven safe: the convex hull of each link's
+//! pieces at the step's two ends, grown by the bulge of the links' curved paths, keeps `gap/2`
+//! from every body (`certified_sweep`, where the bound and its proof are written out). Such a
+//! step never overlaps, so it is never taken back; a step that cannot be certified leaves the
+//! ordinary one. Any part of a certified step is certified too, so the self-collision fractions
+//! below may shorten it. Those fractions need each link's displacement bound over the whole
+//! step, and over a long one a point's speed can grow from its start: by the acceleration
+//! bound, `|x'(s)| <= |x'(0)| + A s`, so a certified link's `B` is taken as `B + A D`.
+//!
 //! **The hand against itself.** The hand's own links are bodies for each other, except pairs
 //! joined by a joint, pairs the hand file excludes, and pairs already within the gap in the
 //! preshape's open state (they are built into each other). Each round every group proposes its
@@ -51,6 +62,7 @@
 //! gap apart, fingers do not pass through each other, and groups that come nowhere near each
 //! other step exactly as alone.
 
+use crate::certified_sweep::chain_acceleration;
 use crate::collision::{BodyKind, Clearance};
 use crate::hand::{HandModel, HandState, LinkId, Preshape};
 use crate::math::{Pose, Pt3, Vec3};
@@ -212,6 +224,8 @@ struct Group {
     iterations: u32,
     /// The joint values to go back to when an accelerated step overlaps.
     undo: Option<Vec<f64>>,
+    /// How many safe steps the next certified step tries ([`TrialContext::certified_step`]).
+    trust: f64,
 }
 
 /// The motion bound and the clearance of one moving link, for one round.
@@ -265,7 +279,7 @@ fn form_groups(hand: &HandModel, cm: &ClosingModel, moving: &[bool], old: Vec<Gr
             let links = (0..hand.links.len())
                 .filter(|&l| !hand.links[l].pieces.is_empty() && cm.ancestors[l].iter().any(|j| joints.contains(j)))
                 .collect();
-            Group { joints, rates, links, iterations: 0, undo: None }
+            Group { joints, rates, links, iterations: 0, undo: None, trust: INITIAL_TRUST }
         })
         .collect()
 }
@@ -301,6 +315,18 @@ fn accelerated_step(safe: f64, newton: Option<f64>) -> f64 {
         None => ACCELERATION * safe,
     }
 }
+
+/// The trust of a new group: its first certified step tries this many safe steps. This and the
+/// next four were chosen by measurement (bench/README.md, "Closing: certified steps").
+const INITIAL_TRUST: f64 = 16.0;
+/// The most safe steps a certified step tries.
+const MAX_TRUST: f64 = 256.0;
+/// The fewest safe steps a certified step tries.
+const MIN_TRUST: f64 = 4.0;
+/// A certified step goes at most this share of the way the Newton estimate gives.
+const APPROACH_SHARE: f64 = 0.9;
+/// A certified step's bulge is at most this share of each link's clearance (less `gap/2`).
+const BULGE_SHARE: f64 = 0.04;
 
 /// The room of joint `j` in its closing direction (`rate`'s sign), in joint units.
 fn room(hand: &HandModel, j: usize, q: f64, rate: f64) -> f64 {
@@ -449,6 +475,7 @@ impl TrialContext<'_> {
                 // The step: safe, or accelerated toward the Newton estimate.
                 let mut safe = f64::INFINITY;
                 let mut newton: Option<f64> = None;
+                let mut approach: Option<f64> = None;
                 for (l, m) in &ms {
                     let safe_l = (m.clearance.distance - target) / m.bound;
                     safe = safe.min(safe_l);
@@ -461,7 +488,11 @@ impl TrialContext<'_> {
                                     v += point_velocity(hand, j, &frame, 1.0, &w.0) * g.rates[k];
                                 }
                             }
-                            newton_step(&w, m.clearance.distance - target, v)
+                            let n = newton_step(&w, m.clearance.distance - target, v);
+                            if let Some(n) = n {
+                                approach = Some(approach.map_or(n, |a: f64| a.min(n)));
+                            }
+                            n
                         }
                         None => Some(safe_l),
                     };
@@ -474,7 +505,18 @@ impl TrialContext<'_> {
                 let ds = accelerated_step(safe, newton);
                 g.undo = (ds > safe).then(|| g.joints.iter().map(|&j| st.q[j]).collect());
                 let lead_room = room(hand, g.joints[0], st.q[g.joints[0]], g.rates[0]);
-                steps[gi] = Some(ds.min(lead_room));
+                let mut ds = ds.min(lead_room);
+                if let Some((long, accel)) = self.certified_step(g, &ms, &poses, palm, &st, safe, ds, approach) {
+                    ds = long;
+                    g.undo = None;
+                    // The hand's own pairs are checked with each link's speed bound; over a
+                    // long step the speed can grow, by at most `A` per unit of step:
+                    // `|x'(s)| <= |x'(0)| + A s <= B + A D`.
+                    for ((_, m), a) in ms.iter_mut().zip(accel) {
+                        m.bound += a * long;
+                    }
+                }
+                steps[gi] = Some(ds);
                 for &(l, m) in &ms {
                     motions[l] = Some(m);
                 }
@@ -496,6 +538,85 @@ impl TrialContext<'_> {
             }
         }
         (st, stops)
+    }
+
+    /// A step longer than `ds`, the ordinary step, that every link of group `g` is certified to
+    /// take without coming within `gap/2` of a body (module docs, "certified steps"), with the
+    /// acceleration bound `A` of each link of `ms` (m per unit of step squared), or `None`.
+    ///
+    /// Tried only where the ordinary step is held by its cap: some link of the group is near a
+    /// body (within `exact_clearance`), and the links' Newton estimate `approach` (from their
+    /// closest points; `None` when none approaches) asks for more than twice the safe step
+    /// `safe`. The step tried is `g.trust` safe steps, capped so that no joint of the group
+    /// reaches its limit inside it (the motion stays smooth), at [`APPROACH_SHARE`] of the Newton
+    /// estimate, and so that each link's bulge `A D^2 / 8` is at most [`BULGE_SHARE`] of its
+    /// clearance; the trust doubles when a step is certified and halves when not. Only groups
+    /// whose links turn about parallel revolute axes are tried (the bound `A` is for those).
+    #[allow(clippy::too_many_arguments)]
+    fn certified_step(&self, g: &mut Group, ms: &[(usize, LinkMotion)], poses: &[Option<Pose>], palm: &Pose, st: &HandState, safe: f64, ds: f64, approach: Option<f64>) -> Option<(f64, Vec<f64>)> {
+        let hand = self.hand;
+        let cm = &self.closing;
+        let target = 0.5 * self.settings.gap;
+        let near = ms.iter().any(|(_, m)| m.clearance.distance <= self.settings.exact_clearance);
+        let capped = approach.is_none_or(|n| n > 2.0 * safe);
+        if !(safe > 0.0 && near && capped) {
+            return None;
+        }
+        let mut step = g.trust * safe;
+        if let Some(n) = approach {
+            step = step.min(APPROACH_SHARE * n);
+        }
+        for (k, &j) in g.joints.iter().enumerate() {
+            step = step.min(room(hand, j, st.q[j], g.rates[k]) / g.rates[k].abs());
+        }
+        // Each link's acceleration bound (`certified_sweep`'s module docs).
+        let mut accel = Vec::with_capacity(ms.len());
+        let mut chain = Vec::new();
+        for (l, m) in ms {
+            chain.clear();
+            for &j in &cm.ancestors[*l] {
+                let Some(k) = g.joints.iter().position(|&x| x == j) else { continue };
+                if hand.joints[j].is_prismatic() {
+                    return None;
+                }
+                let frame = palm * hand.joint_frame(j, poses);
+                chain.push((frame.translation.vector, frame.rotation * hand.joints[j].axis().unwrap_or_else(Vec3::z), g.rates[k]));
+            }
+            let pose_l = palm * poses[*l].unwrap_or_else(Pose::identity);
+            let a = chain_acceleration(&chain, hand.links[*l].vertices().map(|v| pose_l * v))?;
+            if a > 0.0 {
+                let room = m.clearance.distance - target;
+                if room <= 0.0 {
+                    return None;
+                }
+                step = step.min((8.0 * BULGE_SHARE * room / a).sqrt());
+            }
+            accel.push(a);
+        }
+        if step.is_nan() || step <= ds * 1.01 {
+            return None;
+        }
+        let mut end = st.clone();
+        for (k, &j) in g.joints.iter().enumerate() {
+            end.q[j] = hand.joints[j].clamp(st.q[j] + g.rates[k] * step);
+        }
+        let end_poses = hand.link_poses_opt(&end);
+        let clear = ms.iter().zip(&accel).all(|((l, m), a)| {
+            // A link whose clearance covers its whole motion needs no sweep.
+            if (m.clearance.distance - target) / m.bound >= step {
+                return true;
+            }
+            let p0 = palm * poses[*l].unwrap_or_else(Pose::identity);
+            let p1 = palm * end_poses[*l].unwrap_or_else(Pose::identity);
+            self.world.sweep_clear(&hand.links[*l], &p0, &p1, target + a * step * step / 8.0)
+        });
+        if clear {
+            g.trust = (g.trust * 2.0).min(MAX_TRUST);
+            Some((step, accel))
+        } else {
+            g.trust = (g.trust * 0.5).max(MIN_TRUST);
+            None
+        }
     }
 
     /// A joint without breakaway stops when a joint of the same DOF before it in its chain has
@@ -627,9 +748,11 @@ impl TrialContext<'_> {
             }
             let ga = group_of[a].or(group_of[b]).expect("one moves");
             let gb = if group_of[a].is_some() { group_of[b] } else { None };
-            edges.push((ga, gb, if met { t } else { 1.0 }, if met { a } else { usize::MAX }, b, k));
+            // A pair that ran out of iterations short of the whole step keeps the part it
+            // certified.
+            edges.push((ga, gb, if met || t < 1.0 { t } else { 1.0 }, if met { a } else { usize::MAX }, b, k));
         }
-        if edges.iter().all(|e| e.3 == usize::MAX) {
+        if edges.iter().all(|e| e.3 == usize::MAX && e.2 >= 1.0) {
             return;
         }
         // Groups joined by checked pairs move together: the smallest fraction of their

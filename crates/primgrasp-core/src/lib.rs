@@ -1,6 +1,9 @@
 #![doc = include_str!("../README.md")]
 
 pub mod arm;
+pub(crate) mod certified_sweep;
+#[cfg(test)]
+mod certified_sweep_tests;
 pub mod closing;
 pub mod collision;
 pub mod contacts;

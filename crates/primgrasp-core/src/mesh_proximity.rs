@@ -96,6 +96,24 @@ impl PieceBox {
         }
     }
 
+    /// The box with this box's axes that holds both this box and `other`: along each axis `a`,
+    /// the union of the two projections (`other`'s is `a . c' +- sum_k h'_k |a . e'_k|`), grown
+    /// by a relative 1e-12 so that rounding cannot leave a corner outside.
+    pub fn enclosing(&self, other: &PieceBox) -> Self {
+        let d = other.centre - self.centre;
+        let mut centre = self.centre;
+        let mut half = Vec3::zeros();
+        for k in 0..3 {
+            let a = self.axes[k];
+            let c = a.dot(&d);
+            let r = (0..3).map(|j| other.half[j] * a.dot(&other.axes[j]).abs()).sum::<f64>();
+            let (lo, hi) = ((-self.half[k]).min(c - r), self.half[k].max(c + r));
+            centre += a * (0.5 * (lo + hi));
+            half[k] = 0.5 * (hi - lo) * (1.0 + 1e-12) + 1e-15;
+        }
+        Self { centre, axes: self.axes, half }
+    }
+
     /// The box's centre (mesh frame).
     #[inline]
     pub fn centre(&self) -> Pt3 {
