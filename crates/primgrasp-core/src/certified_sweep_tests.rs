@@ -8,6 +8,7 @@ use std::sync::Arc;
 use crate::test_common as common;
 
 use common::rng::Rng;
+use common::{probe_meshes as meshes, probe_pieces as pieces, random_pose};
 use primgrasp_core::certified_sweep::{chain_acceleration, separation, SweptBox, SweptPiece};
 use primgrasp_core::collision::{mesh_body, BodyKind, World};
 use primgrasp_core::hand::{ConvexPiece, Link};
@@ -16,26 +17,8 @@ use primgrasp_core::nalgebra::{Translation3, Unit, UnitQuaternion};
 use primgrasp_core::parry::query;
 use primgrasp_core::parry::shape::{SupportMap, TriMesh};
 
-fn random_pose(rng: &mut Rng, spread: f64) -> Pose {
-    let t = Vec3::new(rng.range(-spread, spread), rng.range(-spread, spread), rng.range(-spread, spread));
-    Pose::from_parts(Translation3::from(t), UnitQuaternion::from_rotation_matrix(&rng.rotation()))
-}
 
-fn pieces() -> [ConvexPiece; 2] {
-    [
-        ConvexPiece::aabb([-0.01, -0.005, 0.0], [0.01, 0.005, 0.05]).unwrap(),
-        ConvexPiece::hull(
-            &[Pt3::new(0.0, 0.0, 0.0), Pt3::new(0.02, 0.0, 0.0), Pt3::new(0.0, 0.015, 0.0), Pt3::new(0.0, 0.0, 0.04), Pt3::new(0.015, 0.01, 0.03)],
-            &Pose::identity(),
-        )
-        .unwrap(),
-    ]
-}
 
-fn meshes() -> [TriMesh; 2] {
-    let m = |(v, t): (Vec<Pt3>, Vec<[u32; 3]>)| TriMesh::new(v, t).unwrap();
-    [m(common::cylinder_mesh(0.04, 0.1, 48)), m(common::box_mesh([0.06, 0.2, 0.03]))]
-}
 
 /// The exact distance from `link` at `pose` to the mesh body (0 when overlapping).
 fn exact_distance(link: &Link, pose: &Pose, mesh: &TriMesh, mesh_pose: &Pose) -> f64 {

@@ -6,27 +6,20 @@
 use crate::test_common as common;
 
 use common::rng::Rng;
+use common::random_pose;
 use primgrasp_core::hand::ConvexPiece;
 use primgrasp_core::math::{Pose, Pt3, Vec3};
 use primgrasp_core::mesh_proximity::{closest_points_piece_mesh, TriangleNormals};
-use primgrasp_core::nalgebra::{Translation3, UnitQuaternion};
+use primgrasp_core::nalgebra::Translation3;
 use primgrasp_core::parry::query::{self, ClosestPoints};
 use primgrasp_core::parry::shape::TriMesh;
 
-fn trimesh((v, t): (Vec<Pt3>, Vec<[u32; 3]>)) -> TriMesh {
-    TriMesh::new(v, t).unwrap()
-}
 
-fn random_pose(rng: &mut Rng, spread: f64) -> Pose {
-    let t = Vec3::new(rng.range(-spread, spread), rng.range(-spread, spread), rng.range(-spread, spread));
-    let r = UnitQuaternion::from_rotation_matrix(&rng.rotation());
-    Pose::from_parts(Translation3::from(t), r)
-}
 
 #[test]
 fn same_verdict_and_distance_as_the_unculled_query() {
     let mut rng = Rng(21);
-    let meshes = [trimesh(common::cylinder_mesh(0.04, 0.1, 48)), trimesh(common::box_mesh([0.06, 0.2, 0.03]))];
+    let meshes = common::probe_meshes();
     let pieces = [
         ConvexPiece::aabb([-0.01, -0.005, 0.0], [0.01, 0.005, 0.05]).unwrap(),
         ConvexPiece::hull(&[
@@ -117,7 +110,7 @@ fn the_culled_intersection_test_gives_parrys_verdict() {
     // unculled test in every case.
     use primgrasp_core::mesh_proximity::piece_intersects_mesh;
     let mut rng = Rng(22);
-    let meshes = [trimesh(common::cylinder_mesh(0.04, 0.1, 48)), trimesh(common::box_mesh([0.06, 0.2, 0.03]))];
+    let meshes = common::probe_meshes();
     let pieces = [
         ConvexPiece::aabb([-0.01, -0.005, 0.0], [0.01, 0.005, 0.05]).unwrap(),
         ConvexPiece::hull(&[Pt3::new(0.0, 0.0, 0.0), Pt3::new(0.02, 0.0, 0.0), Pt3::new(0.0, 0.015, 0.0), Pt3::new(0.0, 0.0, 0.04), Pt3::new(0.015, 0.01, 0.03)], &Pose::identity())

@@ -5,37 +5,15 @@
 use crate::test_common as common;
 
 use common::rng::Rng;
-use primgrasp_core::hand::ConvexPiece;
-use primgrasp_core::math::{Pose, Pt3, Vec3};
+use common::{probe_meshes as meshes, probe_pieces as pieces, random_pose};
+use primgrasp_core::math::Vec3;
 use primgrasp_core::mesh_proximity::TriangleNormals;
 use primgrasp_core::mesh_sweep::{cast_piece_mesh, MovingBox, SLACK};
-use primgrasp_core::nalgebra::{Translation3, UnitQuaternion};
 use primgrasp_core::parry::query::{self, QueryDispatcher, ShapeCastOptions};
-use primgrasp_core::parry::shape::TriMesh;
 
-fn trimesh((v, t): (Vec<Pt3>, Vec<[u32; 3]>)) -> TriMesh {
-    TriMesh::new(v, t).unwrap()
-}
 
-fn random_pose(rng: &mut Rng, spread: f64) -> Pose {
-    let t = Vec3::new(rng.range(-spread, spread), rng.range(-spread, spread), rng.range(-spread, spread));
-    Pose::from_parts(Translation3::from(t), UnitQuaternion::from_rotation_matrix(&rng.rotation()))
-}
 
-fn pieces() -> [ConvexPiece; 2] {
-    [
-        ConvexPiece::aabb([-0.01, -0.005, 0.0], [0.01, 0.005, 0.05]).unwrap(),
-        ConvexPiece::hull(
-            &[Pt3::new(0.0, 0.0, 0.0), Pt3::new(0.02, 0.0, 0.0), Pt3::new(0.0, 0.015, 0.0), Pt3::new(0.0, 0.0, 0.04), Pt3::new(0.015, 0.01, 0.03)],
-            &Pose::identity(),
-        )
-        .unwrap(),
-    ]
-}
 
-fn meshes() -> [TriMesh; 2] {
-    [trimesh(common::cylinder_mesh(0.04, 0.1, 48)), trimesh(common::box_mesh([0.06, 0.2, 0.03]))]
-}
 
 #[test]
 fn the_same_time_of_impact_as_parrys_cast() {

@@ -3,12 +3,39 @@
 
 pub mod rng;
 
-use primgrasp_core::hand::barrett_bh8;
+use primgrasp_core::hand::{barrett_bh8, ConvexPiece};
 use primgrasp_core::material::FrictionTable;
-use primgrasp_core::math::{Pose, Pt3};
+use primgrasp_core::math::{Pose, Pt3, Vec3};
+use primgrasp_core::nalgebra::{Translation3, UnitQuaternion};
+use primgrasp_core::parry::shape::TriMesh;
 use primgrasp_core::object::GraspObject;
 use primgrasp_core::plan::Scene;
 use primgrasp_core::primitives::{Primitive, PrimitiveShape};
+
+/// A pose translated uniformly within `spread` (m) along each axis and turned at random.
+pub fn random_pose(rng: &mut rng::Rng, spread: f64) -> Pose {
+    let t = Vec3::new(rng.range(-spread, spread), rng.range(-spread, spread), rng.range(-spread, spread));
+    Pose::from_parts(Translation3::from(t), UnitQuaternion::from_rotation_matrix(&rng.rotation()))
+}
+
+/// The pieces the mesh-query tests probe with: a 20 x 10 x 50 mm box and a five-point hull.
+pub fn probe_pieces() -> [ConvexPiece; 2] {
+    [
+        ConvexPiece::aabb([-0.01, -0.005, 0.0], [0.01, 0.005, 0.05]).unwrap(),
+        ConvexPiece::hull(
+            &[Pt3::new(0.0, 0.0, 0.0), Pt3::new(0.02, 0.0, 0.0), Pt3::new(0.0, 0.015, 0.0), Pt3::new(0.0, 0.0, 0.04), Pt3::new(0.015, 0.01, 0.03)],
+            &Pose::identity(),
+        )
+        .unwrap(),
+    ]
+}
+
+/// The meshes they probe: a curved one (a 48-segment cylinder, r 40 mm, h 100 mm) and a flat
+/// one (a 60 x 200 x 30 mm box).
+pub fn probe_meshes() -> [TriMesh; 2] {
+    let m = |(v, t): (Vec<Pt3>, Vec<[u32; 3]>)| TriMesh::new(v, t).unwrap();
+    [m(cylinder_mesh(0.04, 0.1, 48)), m(box_mesh([0.06, 0.2, 0.03]))]
+}
 
 /// A closed cylinder mesh, axis z, centred, `n` segments, outward winding.
 pub fn cylinder_mesh(r: f64, h: f64, n: usize) -> (Vec<Pt3>, Vec<[u32; 3]>) {
