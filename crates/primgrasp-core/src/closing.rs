@@ -602,8 +602,9 @@ impl TrialContext<'_> {
         }
         let end_poses = hand.link_poses_opt(&end);
         let clear = ms.iter().zip(&accel).all(|((l, m), a)| {
-            // A link whose clearance covers its whole motion needs no sweep.
-            if (m.clearance.distance - target) / m.bound >= step {
+            // A link whose clearance covers its whole motion needs no sweep: its points move
+            // at most `B D + A D^2 / 2` (their speed grows from at most `B` by at most `A`).
+            if m.clearance.distance - target >= (m.bound + 0.5 * a * step) * step {
                 return true;
             }
             let p0 = palm * poses[*l].unwrap_or_else(Pose::identity);
