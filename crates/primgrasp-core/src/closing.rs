@@ -749,9 +749,9 @@ impl TrialContext<'_> {
             }
             let ga = group_of[a].or(group_of[b]).expect("one moves");
             let gb = if group_of[a].is_some() { group_of[b] } else { None };
-            // A pair that ran out of iterations short of the whole step keeps the part it
-            // certified.
-            edges.push((ga, gb, if met || t < 1.0 { t } else { 1.0 }, if met { a } else { usize::MAX }, b, k));
+            // The part of the step the pair certified: up to where it met, or all of it, or
+            // (out of iterations) as far as it got.
+            edges.push((ga, gb, t, if met { a } else { usize::MAX }, b, k));
         }
         if edges.iter().all(|e| e.3 == usize::MAX && e.2 >= 1.0) {
             return;
