@@ -48,6 +48,14 @@
 //! step, and over a long one a point's speed can grow from its start: by the acceleration
 //! bound, `|x'(s)| <= |x'(0)| + A s`, so a certified link's `B` is taken as `B + A D`.
 //!
+//! **Clearances from the last closest points.** Each link keeps the closest points of its
+//! last exact clearance: a point of the link and a point of a body. Carried along with the link
+//! to its new pose, the link's point is still on the link, so its distance to the body's point
+//! bounds the link's distance from above, and the next clearance is asked for triangles within
+//! twice that bound only (`World::clearance_within`: the same answer, bit for bit, from fewer
+//! triangles). Near the end of an approach that bound is about the gap, against the 3 mm
+//! margin of the plain query.
+//!
 //! **The hand against itself.** The hand's own links are bodies for each other, except pairs
 //! joined by a joint, pairs the hand file excludes, and pairs already within the gap in the
 //! preshape's open state (they are built into each other). Each round every group proposes its
@@ -235,6 +243,27 @@ struct LinkMotion {
     clearance: Clearance,
 }
 
+/// A link's closest points to a body at some pose of the link: a point of the link and a
+/// point of a body, so that wherever the link moves, the distance between the link's point
+/// carried along and the body's point is an upper bound of the link's distance to the bodies.
+#[derive(Clone, Copy, Debug)]
+struct Witness {
+    /// The link's pose (plan frame) when they were found.
+    link_pose: Pose,
+    /// The point on the link (plan frame, at `link_pose`).
+    on_link: Pt3,
+    /// The point on the body (plan frame).
+    on_body: Pt3,
+}
+
+impl Witness {
+    /// The upper bound of the link's distance (m) at pose `at`.
+    fn upper(&self, at: &Pose) -> f64 {
+        let carried = at * self.link_pose.inverse_transform_point(&self.on_link);
+        (carried - self.on_body).norm()
+    }
+}
+
 /// Form the motion groups of the moving joints, keeping `old` groups whose joints are the same.
 fn form_groups(hand: &HandModel, cm: &ClosingModel, moving: &[bool], old: Vec<Group>) -> Vec<Group> {
     let n = hand.joints.len();
@@ -369,6 +398,8 @@ impl TrialContext<'_> {
         let mut steps: Vec<Option<f64>> = Vec::new();
         let mut motions: Vec<Option<LinkMotion>> = Vec::new();
         let mut ms: Vec<(usize, LinkMotion)> = Vec::new();
+        // Each link's last closest points, which bound its distance wherever it moves.
+        let mut witnesses: Vec<Option<Witness>> = vec![None; n_links];
         while !groups.is_empty() {
             let poses = hand.link_poses_opt(&st);
             let mut changed = false;
@@ -387,7 +418,7 @@ impl TrialContext<'_> {
                     continue;
                 }
                 g.iterations += 1;
-                self.link_motions(g, &poses, palm, &mut ms);
+                self.link_motions(g, &poses, palm, &mut witnesses, &mut ms);
                 // An accelerated step that overlapped a body is taken back and replaced by a
                 // safe one.
                 if g.undo.is_some() && ms.iter().any(|(_, m)| m.clearance.distance <= 0.0) {
@@ -397,7 +428,7 @@ impl TrialContext<'_> {
                     }
                     let poses0 = hand.link_poses_opt(&st);
                     let mut ms0 = Vec::new();
-                    self.link_motions(g, &poses0, palm, &mut ms0);
+                    self.link_motions(g, &poses0, palm, &mut witnesses, &mut ms0);
                     let safe = ms0.iter().map(|(_, m)| (m.clearance.distance - target) / m.bound).fold(f64::INFINITY, f64::min).max(0.0);
                     let lead_room = room(hand, g.joints[0], st.q[g.joints[0]], g.rates[0]);
                     steps[gi] = Some(safe.min(lead_room));
@@ -636,7 +667,7 @@ impl TrialContext<'_> {
     }
 
     /// The clearance and motion bound of each link of group `g` at link poses `poses`.
-    fn link_motions(&self, g: &Group, poses: &[Option<Pose>], palm: &Pose, out: &mut Vec<(usize, LinkMotion)>) {
+    fn link_motions(&self, g: &Group, poses: &[Option<Pose>], palm: &Pose, witnesses: &mut [Option<Witness>], out: &mut Vec<(usize, LinkMotion)>) {
         let hand = self.hand;
         let cm = &self.closing;
         out.clear();
@@ -670,7 +701,12 @@ impl TrialContext<'_> {
                     let rho = if hand.parent_joint(l) == Some(j) && hand.joints[j].is_prismatic() { 1.0 } else { rho };
                     bound += g.rates[k].abs() * rho;
                 }
-                let clearance = self.world.clearance(&hand.links[l], &(palm * pose_l), self.settings.exact_clearance);
+                let at = palm * pose_l;
+                let upper = witnesses[l].as_ref().map_or(f64::INFINITY, |w| w.upper(&at));
+                let clearance = self.world.clearance_within(&hand.links[l], &at, self.settings.exact_clearance, upper);
+                if let Some((on_link, on_body)) = clearance.witness {
+                    witnesses[l] = Some(Witness { link_pose: at, on_link, on_body });
+                }
                 (l, LinkMotion { bound, clearance })
         }));
     }

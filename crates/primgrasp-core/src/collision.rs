@@ -15,7 +15,7 @@ use parry3d_f64::query::{self, ClosestPoints, ShapeCastOptions};
 use parry3d_f64::shape::{SharedShape, TriMesh};
 
 use crate::hand::Link;
-use crate::mesh_proximity::{box_axes_lower_bound, certified_distance, distance_piece_mesh, piece_intersects_mesh, triangles_near, PieceBox, TriangleNormals};
+use crate::mesh_proximity::{box_axes_lower_bound, certified_distance, distance_piece_mesh_within, piece_intersects_mesh, triangles_near, PieceBox, TriangleNormals};
 use crate::math::{Pose, Pt3, Vec3};
 use crate::mesh_sweep::cast_piece_mesh;
 use crate::support::OctantSupport;
@@ -144,6 +144,29 @@ impl World {
     /// larger bound instead (`node_bound`, up to four margins): every triangle lies in a box,
     /// so the smallest gap between the piece's box and a cut of the tree bounds them all.
     pub fn clearance(&self, link: &Link, pose: &Pose, exact_below: f64) -> Clearance {
+        self.clearance_within(link, pose, exact_below, f64::INFINITY)
+    }
+
+    /// [`World::clearance`] of a link known to be within `upper` (m) of some body (an upper
+    /// bound of its distance, such as the distance between a point of the link and a point of
+    /// a body): the same answer from fewer mesh triangles when `upper` is well below
+    /// `exact_below`.
+    ///
+    /// The nearest piece is within `upper` of its body, so a piece farther than that from a
+    /// mesh body cannot be the nearest. Each piece's exact mesh query is asked for the
+    /// triangles within a cut-off `c = 2 upper` only ([`distance_piece_mesh_within`]: the full
+    /// query's answer whenever the distance it finds is at most `c`; twice the bound because
+    /// GJK's distance, which the query's cut follows, can exceed the true one, mesh_proximity's
+    /// step 4), with no hull distance first (the cut-off prunes sooner), and a piece that finds
+    /// nothing within `c` is passed over. Should no piece come within `c` after all (a wrong
+    /// bound), the plain query answers. Bodies that are not meshes are asked as by the plain
+    /// query. The answers can differ in one case only: a piece farther than `c` whose plain
+    /// answer is a certificate below the nearest piece's distance (GJK unconverged, its bound
+    /// less than half the truth); tests/clearance_within.rs and the plans compared in
+    /// bench/README.md ("Closing: clearances within the last closest points") found none.
+    pub fn clearance_within(&self, link: &Link, pose: &Pose, exact_below: f64, upper: f64) -> Clearance {
+        let cutoff = exact_below.min(2.0 * upper + 1e-12);
+        let bounded = cutoff < exact_below;
         let mut best = Clearance { distance: f64::INFINITY, body: None, witness: None };
         for p in &link.pieces {
             let pp = pose * p.local;
@@ -158,21 +181,24 @@ impl World {
                     }
                 }
                 // The hull's distance first; the exact one only where the hull is near.
+                let mesh = b.shape.as_trimesh();
                 let mut d = match &b.hull {
+                    Some(_) if bounded && mesh.is_some() => f64::NEG_INFINITY,
                     Some(h) => convex_distance_with(&pp, p.shape.as_ref(), &b.pose, h.as_ref(), b.hull_support.as_deref()),
                     None => f64::NEG_INFINITY,
                 };
                 let mut witness = None;
                 if d <= exact_below && d < best.distance {
                     // Closest points within the margin prune every BVH node farther than it.
-                    d = match b.shape.as_trimesh() {
+                    d = match mesh {
                         Some(mesh) => {
-                            let (cp, dist) = distance_piece_mesh(&pp, p.shape.as_ref(), &b.pose, mesh, &b.triangle_normals(mesh), exact_below);
+                            let (cp, dist) = distance_piece_mesh_within(&pp, p.shape.as_ref(), &b.pose, mesh, &b.triangle_normals(mesh), exact_below, cutoff);
                             match cp {
                                 ClosestPoints::WithinMargin(a, c) => {
                                     witness = Some((a, c));
                                     dist
                                 }
+                                ClosestPoints::Disjoint if bounded => continue,
                                 // Nothing within the margin, where the hull's bound is no help
                                 // (the piece is in a hollow of the body): the mesh's BVH boxes
                                 // give a lower bound farther out.
@@ -198,6 +224,10 @@ impl World {
                     best = Clearance { distance: d, body: Some(b.kind), witness };
                 }
             }
+        }
+        let found = best.distance <= cutoff;
+        if bounded && !found {
+            return self.clearance_within(link, pose, exact_below, f64::INFINITY);
         }
         best
     }

@@ -219,14 +219,23 @@ impl PieceBox {
 /// box by more than `margin` along its axes, whose separating-axis bound is at most `margin`,
 /// with that bound, in BVH order. Every triangle within `margin` of the piece is among them.
 pub fn triangles_near(bx: &PieceBox, mesh: &TriMesh, normals: &TriangleNormals, margin: f64, out: &mut Vec<(f64, u32)>) {
+    triangles_near_within(bx, mesh, normals, margin, margin, out);
+}
+
+/// [`triangles_near`] for `margin` (the box grown by it is what the BVH's boxes must meet), of
+/// which only the triangles whose separating-axis bound is at most `cutoff` (at most `margin`)
+/// are kept, BVH nodes farther than `cutoff` along the piece box's axes pruned: exactly those
+/// of `triangles_near(margin)` with a bound at most `cutoff` (a triangle's box holds the
+/// triangle, so its gap along an axis is at most the triangle's), from fewer nodes.
+pub fn triangles_near_within(bx: &PieceBox, mesh: &TriMesh, normals: &TriangleNormals, margin: f64, cutoff: f64, out: &mut Vec<(f64, u32)>) {
     let query = bx.query_aabb(margin);
     let keep = |node: &BvhNode| {
         let aabb = node.aabb();
-        aabb.intersects(&query) && bx.aabb_gap(&aabb) <= margin
+        aabb.intersects(&query) && bx.aabb_gap(&aabb) <= cutoff
     };
     for i in mesh.bvh().leaves(keep) {
         let lb = bx.lower_bound(&mesh.triangle(i), normals.get(i));
-        if lb <= margin {
+        if lb <= cutoff {
             out.push((lb, i));
         }
     }
@@ -285,14 +294,28 @@ pub fn closest_points_piece_mesh(
 
 /// [`closest_points_piece_mesh`] with a certified lower bound of the distance (module docs,
 /// step 4): `(closest points, distance)`, the distance `0` when intersecting and `margin` when
-/// disjoint.
+/// disjoint. The planner asks [`distance_piece_mesh_within`]; this is its full form.
+#[cfg(test)]
 pub fn distance_piece_mesh(piece_pose: &Pose, piece: &dyn Shape, mesh_pose: &Pose, mesh: &TriMesh, normals: &TriangleNormals, margin: f64) -> (ClosestPoints, f64) {
+    distance_piece_mesh_within(piece_pose, piece, mesh_pose, mesh, normals, margin, margin)
+}
+
+/// [`distance_piece_mesh`] with `margin`, when the piece is known to be within `cutoff`
+/// (at most `margin`) of the mesh: the same answer from the triangles of
+/// [`triangles_near_within`]. The candidates of the full query are visited in increasing
+/// separating-axis bound and the visit ends once the bound exceeds the best distance so far;
+/// with that distance at most `cutoff`, the triangles past `cutoff` are never reached, and the
+/// ones before it see the same margins (the best so far, or `cutoff` where the full query has a
+/// provisional best beyond it that a later triangle replaces). Returns `Disjoint` with
+/// `cutoff` when the piece is farther than `cutoff` after all.
+#[allow(clippy::too_many_arguments)]
+pub fn distance_piece_mesh_within(piece_pose: &Pose, piece: &dyn Shape, mesh_pose: &Pose, mesh: &TriMesh, normals: &TriangleNormals, margin: f64, cutoff: f64) -> (ClosestPoints, f64) {
     let rel = piece_pose.inv_mul(mesh_pose).inverse();
     let bx = PieceBox::new(piece, &rel);
     let mut candidates = Vec::new();
-    triangles_near(&bx, mesh, normals, margin, &mut candidates);
+    triangles_near_within(&bx, mesh, normals, margin, cutoff, &mut candidates);
     candidates.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-    closest_points_certified(&rel, piece, &bx, mesh, normals, margin, &candidates, piece_pose, mesh_pose)
+    closest_points_certified(&rel, piece, &bx, mesh, normals, cutoff, &candidates, piece_pose, mesh_pose)
 }
 
 /// A lower bound of the distance between convex shapes `a` at `pa` and `b` at `pb` whose GJK

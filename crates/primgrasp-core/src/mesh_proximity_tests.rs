@@ -146,3 +146,48 @@ fn the_culled_intersection_test_gives_parrys_verdict() {
     }
     assert!(overlapping > 300 && apart > 300 && grazing > 800, "overlapping {overlapping}, apart {apart}, grazing {grazing}");
 }
+
+#[test]
+fn a_query_cut_off_above_the_distance_gives_the_full_querys_answer_bit_for_bit() {
+    // The full query (margin 3 mm) against the same query told the piece is within a cut-off:
+    // with the cut-off at or above the distance found, the same closest points and the same
+    // certified distance to the last bit; below it, disjoint at the cut-off. Poses slid to
+    // within the margin so that most cases are near.
+    use primgrasp_core::mesh_proximity::{distance_piece_mesh, distance_piece_mesh_within};
+    let mut rng = Rng(33);
+    let meshes = common::probe_meshes();
+    let pieces = common::probe_pieces();
+    let margin = 3e-3;
+    let (mut same, mut short) = (0, 0);
+    for case in 0..3000 {
+        let mesh = &meshes[case % 2];
+        let normals = TriangleNormals::of(mesh);
+        let piece = &pieces[case / 2 % 2];
+        let mesh_pose = random_pose(&mut rng, 0.01);
+        let mut piece_pose = random_pose(&mut rng, 0.09) * piece.local;
+        if let Ok(ClosestPoints::WithinMargin(a, b)) = query::closest_points(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, 1.0) {
+            let d = (b - a).norm();
+            if d > 1e-9 {
+                let to = rng.range(0.0, margin);
+                piece_pose = Pose::from_parts(Translation3::from(piece_pose.translation.vector + (b - a) * ((d - to) / d)), piece_pose.rotation);
+            }
+        }
+        let full = distance_piece_mesh(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, &normals, margin);
+        let ClosestPoints::WithinMargin(a, b) = full.0 else { continue };
+        let d = (b - a).norm();
+        // (The distance is measured in the mesh frame there: a relative 1e-9 covers the rounding.)
+        for cutoff in [d * (1.0 + 1e-9), 2.0 * d, 0.5 * (d + margin), margin] {
+            let cut = distance_piece_mesh_within(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, &normals, margin, cutoff);
+            assert_eq!(format!("{:?}", cut), format!("{:?}", full), "case {case}, cut-off {cutoff} for a distance {d}");
+            same += 1;
+        }
+        if d > 1e-7 {
+            let cutoff = 0.9 * d;
+            let (cp, dist) = distance_piece_mesh_within(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, &normals, margin, cutoff);
+            assert!(matches!(cp, ClosestPoints::Disjoint), "case {case}: {cp:?} below a distance {d}");
+            assert!(dist <= cutoff, "case {case}: {dist} above the cut-off {cutoff}");
+            short += 1;
+        }
+    }
+    assert!(same > 4000 && short > 1000, "same {same}, short {short}");
+}
