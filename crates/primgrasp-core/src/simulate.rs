@@ -25,7 +25,7 @@ use crate::contacts::{find_contacts, ContactSettings, GraspContact};
 use crate::hand::{HandModel, HandState, LinkId, Preshape};
 use crate::math::{Pose, Vec3};
 use crate::phase_clock::{timed, Phase, PhaseClock};
-use crate::quality::{ContactPoint, QualityMeasure, WrenchParams};
+use crate::quality::{ContactPoint, QualityMeasure, SeparationHint, WrenchParams};
 use crate::primitives::Primitive;
 use crate::sized_preshape::Outline;
 
@@ -201,13 +201,20 @@ impl TrialContext<'_> {
 
     /// Contacts and quality of the hand at `palm` and `state`.
     pub fn evaluate(&self, palm: &Pose, state: HandState, stops: Vec<Stop>) -> GraspState {
+        self.evaluate_hinted(palm, state, stops, &SeparationHint::new())
+    }
+
+    /// [`TrialContext::evaluate`] with a [`SeparationHint`] from the candidate's earlier
+    /// closings: the same grasp, its quality found without a search where the hint shows at
+    /// once that it has no force closure ([`QualityMeasure::evaluate_hinted`]).
+    pub fn evaluate_hinted(&self, palm: &Pose, state: HandState, stops: Vec<Stop>, hint: &SeparationHint) -> GraspState {
         let contacts = timed(self.phases, Phase::Contacts, || find_contacts(self.hand, &state, palm, self.world, &self.settings.contacts, self.friction));
         let on_object: Vec<ContactPoint> = contacts
             .iter()
             .filter(|c| c.body == BodyKind::Object)
             .map(|c| ContactPoint::new(c.point, c.normal, c.friction))
             .collect();
-        let quality = if on_object.is_empty() { 0.0 } else { timed(self.phases, Phase::Quality, || self.measure.evaluate(&on_object, &self.wrench_params)) };
+        let quality = if on_object.is_empty() { 0.0 } else { timed(self.phases, Phase::Quality, || self.measure.evaluate_hinted(&on_object, &self.wrench_params, hint)) };
         GraspState { palm_pose: *palm, joints: state, contacts, quality, stops, arm_joints: None }
     }
 
@@ -258,6 +265,9 @@ impl TrialContext<'_> {
         let (stop, approach_distance) = timed(self.phases, Phase::Approach, || self.approach(start, open));
         let dir = stop.rotation * Vec3::z();
         let max = self.settings.backoff_max_steps;
+        // The closings of one candidate share what they learn of its wrenches (the same
+        // verdicts, in less time).
+        let hint = SeparationHint::new();
         // One closing at back-off step k (module docs, "Back-off"): `None` where the retries end
         // (the hand collides, or the arm cannot reach the step).
         let attempt = |k: u32| -> Option<Attempt> {
@@ -271,7 +281,7 @@ impl TrialContext<'_> {
             }
             let (closed, stops) = timed(self.phases, Phase::Closing, || self.close(&palm, open, preshape));
             let blocked = stops.iter().any(|s| matches!(s, Stop::Touch { touched: Touched::Body(BodyKind::Obstacle(_)), .. }));
-            let mut g = self.evaluate(&palm, closed, stops);
+            let mut g = self.evaluate_hinted(&palm, closed, stops, &hint);
             g.arm_joints = arm_joints;
             Some(Attempt { blocked, grasp: g })
         };

@@ -21,6 +21,7 @@ pub mod epsilon;
 pub mod full_hull;
 mod hull;
 pub mod linf;
+pub mod separation_hint;
 pub mod volume;
 pub mod wrench;
 
@@ -30,6 +31,7 @@ pub use epsilon::{
 };
 pub use full_hull::{epsilon_full_hull, epsilon_full_hull_with};
 pub use linf::{epsilon_linf, MinkowskiSum};
+pub use separation_hint::SeparationHint;
 pub use volume::{hull_volume, hull_volume_cancellable, hull_volume_with};
 
 /// The error of the `_cancellable` quality functions: their cancel flag was set before they
@@ -98,6 +100,26 @@ impl QualityMeasure {
                 epsilon_full_hull(&grasp_wrenches(contacts, params)).epsilon
             }
         }
+    }
+
+    /// [`evaluate`](Self::evaluate) with a [`SeparationHint`] from earlier grasps: the same
+    /// value. For [`EpsilonL1`](Self::EpsilonL1), a grasp whose wrenches the hint's direction
+    /// separates from the origin gets its 0 without the search, and a grasp the search finds
+    /// without force closure leaves its separating direction in the hint; the other measures
+    /// ignore the hint.
+    pub fn evaluate_hinted(&self, contacts: &[ContactPoint], params: &WrenchParams, hint: &SeparationHint) -> f64 {
+        if *self != QualityMeasure::EpsilonL1 {
+            return self.evaluate(contacts, params);
+        }
+        let w = grasp_wrenches(contacts, params);
+        if hint.rules_out(&w) {
+            return 0.0;
+        }
+        let r = epsilon_l1(&w);
+        if let (0.0, Some(u)) = (r.epsilon, r.separating_direction) {
+            hint.remember(u);
+        }
+        r.epsilon
     }
 
     /// A short human-readable name of the measure.
