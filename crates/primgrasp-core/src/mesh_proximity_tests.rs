@@ -55,6 +55,14 @@ fn same_verdict_and_distance_as_the_unculled_query() {
     assert!(counts.iter().all(|&c| c > 200), "{counts:?}");
 }
 
+/// The piece at `piece_pose` slid along its closest points' direction to `to` (m) from the
+/// mesh's surface (negative: into it), when it is farther than `beyond` from it now.
+fn slid_to(piece_pose: &Pose, piece: &ConvexPiece, mesh_pose: &Pose, mesh: &TriMesh, to: f64, beyond: f64) -> Option<Pose> {
+    let Ok(ClosestPoints::WithinMargin(a, b)) = query::closest_points(piece_pose, piece.shape.as_ref(), mesh_pose, mesh, 1.0) else { return None };
+    let d = (b - a).norm();
+    (d > beyond).then(|| Pose::from_parts(Translation3::from(piece_pose.translation.vector + (b - a) * ((d - to) / d)), piece_pose.rotation))
+}
+
 /// The exact distance from a point to an axis-aligned box of half extents `h` at the origin.
 fn point_box_distance(p: &Vec3, h: &Vec3) -> f64 {
     Vec3::new((p.x.abs() - h.x).max(0.0), (p.y.abs() - h.y).max(0.0), (p.z.abs() - h.z).max(0.0)).norm()
@@ -111,11 +119,7 @@ fn the_culled_intersection_test_gives_parrys_verdict() {
     use primgrasp_core::mesh_proximity::piece_intersects_mesh;
     let mut rng = Rng(22);
     let meshes = common::probe_meshes();
-    let pieces = [
-        ConvexPiece::aabb([-0.01, -0.005, 0.0], [0.01, 0.005, 0.05]).unwrap(),
-        ConvexPiece::hull(&[Pt3::new(0.0, 0.0, 0.0), Pt3::new(0.02, 0.0, 0.0), Pt3::new(0.0, 0.015, 0.0), Pt3::new(0.0, 0.0, 0.04), Pt3::new(0.015, 0.01, 0.03)], &Pose::identity())
-            .unwrap(),
-    ];
+    let pieces = common::probe_pieces();
     let (mut overlapping, mut apart, mut grazing) = (0, 0, 0);
     for case in 0..4000 {
         let mesh = &meshes[case % 2];
@@ -124,15 +128,11 @@ fn the_culled_intersection_test_gives_parrys_verdict() {
         let mesh_pose = random_pose(&mut rng, 0.01);
         let mut piece_pose = random_pose(&mut rng, 0.09) * piece.local;
         if case % 3 == 0 {
-            // Slide the piece along the closest points' direction until it is `gap` from the
-            // surface (negative: into it).
-            if let Ok(ClosestPoints::WithinMargin(a, b)) = query::closest_points(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, 1.0) {
-                let d = (b - a).norm();
-                if d > 1e-6 {
-                    let gap = [1e-12, -1e-12, 1e-9, -1e-9, 1e-6][case / 3 % 5];
-                    piece_pose = Pose::from_parts(Translation3::from(piece_pose.translation.vector + (b - a) * ((d - gap) / d)), piece_pose.rotation);
-                    grazing += 1;
-                }
+            // Slide the piece until it is `gap` from the surface (negative: into it).
+            let gap = [1e-12, -1e-12, 1e-9, -1e-9, 1e-6][case / 3 % 5];
+            if let Some(slid) = slid_to(&piece_pose, piece, &mesh_pose, mesh, gap, 1e-6) {
+                piece_pose = slid;
+                grazing += 1;
             }
         }
         let ours = piece_intersects_mesh(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, &normals);
@@ -165,13 +165,8 @@ fn a_query_cut_off_above_the_distance_gives_the_full_querys_answer_bit_for_bit()
         let piece = &pieces[case / 2 % 2];
         let mesh_pose = random_pose(&mut rng, 0.01);
         let mut piece_pose = random_pose(&mut rng, 0.09) * piece.local;
-        if let Ok(ClosestPoints::WithinMargin(a, b)) = query::closest_points(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, 1.0) {
-            let d = (b - a).norm();
-            if d > 1e-9 {
-                let to = rng.range(0.0, margin);
-                piece_pose = Pose::from_parts(Translation3::from(piece_pose.translation.vector + (b - a) * ((d - to) / d)), piece_pose.rotation);
-            }
-        }
+        let to = rng.range(0.0, margin);
+        piece_pose = slid_to(&piece_pose, piece, &mesh_pose, mesh, to, 1e-9).unwrap_or(piece_pose);
         let full = distance_piece_mesh(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, &normals, margin);
         let ClosestPoints::WithinMargin(a, b) = full.0 else { continue };
         let d = (b - a).norm();
