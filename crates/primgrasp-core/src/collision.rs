@@ -154,8 +154,9 @@ impl World {
     ///
     /// The nearest piece is within `upper` of its body, so a piece farther than that from a
     /// mesh body cannot be the nearest. Each piece's exact mesh query is asked for the
-    /// triangles within a cut-off `c = 2 upper` only ([`distance_piece_mesh_within`]: the full
-    /// query's answer whenever the distance it finds is at most `c`; twice the bound because
+    /// triangles within a cut-off `c = 2 upper` only
+    /// (`mesh_proximity::distance_piece_mesh_within`: the full query's answer whenever the
+    /// distance it finds is at most `c`; twice the bound because
     /// GJK's distance, which the query's cut follows, can exceed the true one, mesh_proximity's
     /// step 4), with no hull distance first (the cut-off prunes sooner), and a piece that finds
     /// nothing within `c` is passed over. Should no piece come within `c` after all (a wrong

@@ -17,7 +17,9 @@
 //! closing depends only on its palm pose, so inside a pool of several threads the steps after
 //! the first are offered to idle threads (rayon's `find_first`: in order on a busy pool,
 //! speculatively ahead on an idle one) and read back in order: the same verdict for any
-//! thread count, and a long candidate no longer holds up the end of a plan alone.
+//! thread count, and a long candidate no longer holds up the end of a plan alone. The closings
+//! of a candidate share a [`SeparationHint`]: a retry whose wrenches the last separating
+//! direction still separates from the origin gets its quality 0 without the epsilon search.
 
 use crate::closing::{ClosingModel, Stop, Touched};
 use crate::collision::{BodyKind, World};
