@@ -154,19 +154,27 @@ impl World {
     ///
     /// The nearest piece is within `upper` of its body, so a piece farther than that from a
     /// mesh body cannot be the nearest. Each piece's exact mesh query is asked for the
-    /// triangles within a cut-off `c = 2 upper` only
+    /// triangles within a cut-off `c = 1.25 upper` only
     /// (`mesh_proximity::distance_piece_mesh_within`: the full query's answer whenever the
-    /// distance it finds is at most `c`; twice the bound because
-    /// GJK's distance, which the query's cut follows, can exceed the true one, mesh_proximity's
-    /// step 4), with no hull distance first (the cut-off prunes sooner), and a piece that finds
-    /// nothing within `c` is passed over. Should no piece come within `c` after all (a wrong
-    /// bound), the plain query answers. Bodies that are not meshes are asked as by the plain
-    /// query. The answers can differ in one case only: a piece farther than `c` whose plain
-    /// answer is a certificate below the nearest piece's distance (GJK unconverged, its bound
-    /// less than half the truth); tests/clearance_within.rs and the plans compared in
-    /// bench/README.md ("Closing: clearances within the last closest points") found none.
+    /// distance it finds is at most `c`), with no hull distance first (the cut-off prunes
+    /// sooner), and a piece that finds nothing within `c`, every triangle certified at least
+    /// `c` away, is passed over. Where a piece finds nothing within `c` but some triangle's
+    /// certificate is below it (GJK's distance overstated near parallel features), or where no
+    /// piece comes within `c` at all (a wrong bound), the plain query answers. So the nearest
+    /// piece, whose nearest triangle is certified at most `upper < c` away, is never passed
+    /// over, whatever `c` above `upper` is: the factor only trades the triangles kept against
+    /// how often GJK's overstatement sends the query back. Bodies that are not meshes are asked as by
+    /// the plain query. One difference remains, and it errs low: the plain query passes over a
+    /// piece whose 26-DOP distance reaches the best so far, and that distance may exceed the
+    /// truth by GJK's tolerance (1e-9 relative), so with two pieces within that of each other
+    /// this query may answer the other one, up to 1e-9 nearer. tests/clearance_within.rs and
+    /// the plans compared in bench/README.md ("Closing: clearances within the last closest
+    /// points") found no difference.
     pub fn clearance_within(&self, link: &Link, pose: &Pose, exact_below: f64, upper: f64) -> Clearance {
-        let cutoff = exact_below.min(2.0 * upper + 1e-12);
+        // A quarter above the bound: GJK overstates distances near parallel faces, and a nearest
+        // piece it puts beyond the cut-off sends the query back to the plain one (measured
+        // against 1 and 2: bench/README.md).
+        let cutoff = exact_below.min(1.25 * upper + 1e-12);
         let bounded = cutoff < exact_below;
         let mut best = Clearance { distance: f64::INFINITY, body: None, witness: None };
         for p in &link.pieces {
@@ -199,7 +207,13 @@ impl World {
                                     witness = Some((a, c));
                                     dist
                                 }
-                                ClosestPoints::Disjoint if bounded => continue,
+                                // Nothing within the cut-off, and every triangle certified
+                                // at least that far: the piece is not the nearest.
+                                ClosestPoints::Disjoint if bounded && dist >= cutoff => continue,
+                                // Some triangle's certificate is below the cut-off though GJK
+                                // put it beyond (GJK overstates near parallel features): the
+                                // plain query, whose answer holds that certificate.
+                                ClosestPoints::Disjoint if bounded => return self.clearance(link, pose, exact_below),
                                 // Nothing within the margin, where the hull's bound is no help
                                 // (the piece is in a hollow of the body): the mesh's BVH boxes
                                 // give a lower bound farther out.

@@ -306,8 +306,9 @@ pub fn distance_piece_mesh(piece_pose: &Pose, piece: &dyn Shape, mesh_pose: &Pos
 /// separating-axis bound and the visit ends once the bound exceeds the best distance so far;
 /// with that distance at most `cutoff`, the triangles past `cutoff` are never reached, and the
 /// ones before it see the same margins (the best so far, or `cutoff` where the full query has a
-/// provisional best beyond it that a later triangle replaces). Returns `Disjoint` with
-/// `cutoff` when the piece is farther than `cutoff` after all.
+/// provisional best beyond it that a later triangle replaces). When GJK finds nothing within
+/// `cutoff`, returns `Disjoint` with the full query's certified distance capped at `cutoff`
+/// (below it only where a triangle's certificate is).
 #[allow(clippy::too_many_arguments)]
 pub fn distance_piece_mesh_within(piece_pose: &Pose, piece: &dyn Shape, mesh_pose: &Pose, mesh: &TriMesh, normals: &TriangleNormals, margin: f64, cutoff: f64) -> (ClosestPoints, f64) {
     let rel = piece_pose.inv_mul(mesh_pose).inverse();

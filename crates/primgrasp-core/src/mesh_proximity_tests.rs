@@ -151,8 +151,10 @@ fn the_culled_intersection_test_gives_parrys_verdict() {
 fn a_query_cut_off_above_the_distance_gives_the_full_querys_answer_bit_for_bit() {
     // The full query (margin 3 mm) against the same query told the piece is within a cut-off:
     // with the cut-off at or above the distance found, the same closest points and the same
-    // certified distance to the last bit; below it, disjoint at the cut-off. Poses slid to
-    // within the margin so that most cases are near.
+    // certified distance to the last bit; below it, disjoint with the full query's certified
+    // distance capped at the cut-off, also to the last bit. Poses slid to within the margin so
+    // that most cases are near; every fourth piece axis-aligned with the axis-aligned box mesh,
+    // faces parallel, where GJK's distance runs above the true one.
     use primgrasp_core::mesh_proximity::{distance_piece_mesh, distance_piece_mesh_within};
     let mut rng = Rng(33);
     let meshes = common::probe_meshes();
@@ -163,8 +165,12 @@ fn a_query_cut_off_above_the_distance_gives_the_full_querys_answer_bit_for_bit()
         let mesh = &meshes[case % 2];
         let normals = TriangleNormals::of(mesh);
         let piece = &pieces[case / 2 % 2];
-        let mesh_pose = random_pose(&mut rng, 0.01);
+        let parallel = case % 8 >= 6;
+        let mesh_pose = if parallel { Pose::identity() } else { random_pose(&mut rng, 0.01) };
         let mut piece_pose = random_pose(&mut rng, 0.09) * piece.local;
+        if parallel {
+            piece_pose = Pose::translation(rng.range(-0.02, 0.02), rng.range(-0.08, 0.08), 0.015 + rng.range(0.0, 0.01)) * piece.local;
+        }
         let to = rng.range(0.0, margin);
         piece_pose = slid_to(&piece_pose, piece, &mesh_pose, mesh, to, 1e-9).unwrap_or(piece_pose);
         let full = distance_piece_mesh(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, &normals, margin);
@@ -177,10 +183,12 @@ fn a_query_cut_off_above_the_distance_gives_the_full_querys_answer_bit_for_bit()
             same += 1;
         }
         if d > 1e-7 {
-            let cutoff = 0.9 * d;
+            // Below the distance; where the certificate is below GJK's distance, between them.
+            let cutoff = if full.1 < d * (1.0 - 1e-6) { 0.5 * (full.1 + d) } else { 0.9 * d };
+            // (tests/clearance_within.rs meets such certificates with the Barrett's links.)
             let (cp, dist) = distance_piece_mesh_within(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, &normals, margin, cutoff);
             assert!(matches!(cp, ClosestPoints::Disjoint), "case {case}: {cp:?} below a distance {d}");
-            assert!(dist <= cutoff, "case {case}: {dist} above the cut-off {cutoff}");
+            assert_eq!(dist.to_bits(), full.1.min(cutoff).to_bits(), "case {case}: {dist} against {} capped at {cutoff}", full.1);
             short += 1;
         }
     }

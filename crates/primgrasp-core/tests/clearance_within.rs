@@ -1,8 +1,10 @@
 //! `World::clearance_within`, the clearance of a link known to be within some distance of a
 //! body, against the plain `World::clearance`: the same distance, body and closest points to
-//! the last bit whenever the bound holds, for the Barrett's links (several boxes, a fingertip
-//! hull) at random poses near a curved and a flat mesh; and the plain answer still when the
-//! bound is wrong.
+//! the last bit, for the Barrett's links (several boxes, a fingertip hull) near a world of two
+//! meshes (a curved and a flat one) and a box obstacle that is not a mesh, with the bound the
+//! closing uses (the last closest points carried along with the link over a small motion), also
+//! with faces parallel to the mesh's (where GJK overstates distances), and the plain answer
+//! still when the bound is wrong.
 
 mod common;
 
@@ -10,50 +12,95 @@ use std::sync::Arc;
 
 use common::rng::Rng;
 use common::random_pose;
-use primgrasp_core::collision::{mesh_body, BodyKind, World};
+use parry3d_f64::shape::SharedShape;
+use primgrasp_core::collision::{mesh_body, Body, BodyKind, World};
 use primgrasp_core::hand::barrett_bh8;
 use primgrasp_core::math::{Pose, Vec3};
-use primgrasp_core::nalgebra::Translation3;
+use primgrasp_core::nalgebra::{Translation3, UnitQuaternion};
 
 const MARGIN: f64 = 3e-3;
 
+fn world(rng: &mut Rng) -> World {
+    let [curved, flat] = common::probe_meshes();
+    let shift = |x: f64| Pose::translation(x, 0.0, 0.0);
+    let obstacle = Body {
+        kind: BodyKind::Obstacle(1),
+        shape: SharedShape::cuboid(0.02, 0.05, 0.03),
+        pose: shift(-0.12),
+        solid: None,
+        hull: None,
+        hull_support: None,
+        hull_planes: Vec::new(),
+        normals: None,
+    };
+    World {
+        bodies: vec![
+            mesh_body(BodyKind::Object, Arc::new(curved), None, random_pose(rng, 0.01)),
+            // Axis-aligned, so that links turned as their frames meet its faces in parallel.
+            mesh_body(BodyKind::Obstacle(0), Arc::new(flat), None, shift(0.12 + rng.range(-0.01, 0.01))),
+            obstacle,
+        ],
+    }
+}
+
 #[test]
-fn a_true_bound_gives_the_plain_clearance_bit_for_bit_and_a_wrong_one_falls_back() {
+fn the_carried_closest_points_give_the_plain_clearance_bit_for_bit_and_a_wrong_bound_falls_back() {
     let hand = barrett_bh8();
     let links: Vec<_> = hand.links.iter().filter(|l| !l.pieces.is_empty()).collect();
     assert!(links.iter().any(|l| l.pieces.len() > 1), "some link has several pieces");
     let mut rng = Rng(5);
-    let (mut bounded, mut wrong) = (0, 0);
-    for (mi, mesh) in common::probe_meshes().into_iter().enumerate() {
-        let world = World { bodies: vec![mesh_body(BodyKind::Object, Arc::new(mesh), None, random_pose(&mut rng, 0.01))] };
-        for case in 0..600 {
-            let link = links[case % links.len()];
-            let mut pose = random_pose(&mut rng, 0.12);
-            // Slide the link to within the margin of the body, most of the time.
-            let far = world.clearance(link, &pose, 1.0);
-            if let (Some((a, b)), true) = (far.witness, case % 4 != 0) {
-                let d = (b - a).norm();
-                let to = rng.range(0.0, 1.2 * MARGIN);
-                pose = Pose::from_parts(Translation3::from(pose.translation.vector + (b - a) * ((d - to) / d)), pose.rotation);
-            }
-            let plain = world.clearance(link, &pose, MARGIN);
-            let Some((a, b)) = plain.witness else { continue };
-            // An upper bound as the closing has one: the distance between a point of the link
-            // and a point of the body, here the closest points themselves or farther ones.
+    let world = world(&mut rng);
+    let (mut carried, mut wrong, mut bodies) = (0, 0, [0; 3]);
+    for case in 0..4000 {
+        let link = links[case % links.len()];
+        // A third of the links axis-aligned beside the flat mesh, moved only by shifts: faces
+        // parallel to the mesh's, where GJK's distance runs above the true one.
+        let parallel = case % 3 == 0;
+        let mut pose = Pose::translation(rng.range(-0.2, 0.2), 0.0, 0.0) * random_pose(&mut rng, 0.1);
+        if parallel {
+            pose = Pose::translation(0.12 + rng.range(0.02, 0.06), rng.range(-0.08, 0.08), rng.range(-0.03, 0.03));
+        }
+        // Slide the link to within about the margin of the nearest body, most of the time.
+        let far = world.clearance(link, &pose, 1.0);
+        if let (Some((a, b)), true) = (far.witness, case % 4 != 0) {
             let d = (b - a).norm();
-            let moved = b + (b - a) * rng.range(0.0, 1.0) + Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)) * 1e-4;
-            for upper in [d, (moved - a).norm(), 0.5 * MARGIN.max(d)] {
-                let within = world.clearance_within(link, &pose, MARGIN, upper.max(d));
-                assert_eq!(format!("{within:?}"), format!("{plain:?}"), "mesh {mi}, case {case}, bound {upper} for {d}");
-                bounded += 1;
-            }
-            // A bound below the truth: nothing is found within it, and the plain query answers.
-            if d > 1e-6 {
-                let within = world.clearance_within(link, &pose, MARGIN, 0.3 * d);
-                assert_eq!(format!("{within:?}"), format!("{plain:?}"), "mesh {mi}, case {case}, a wrong bound");
-                wrong += 1;
-            }
+            let to = rng.range(0.0, 1.5 * MARGIN);
+            pose = Pose::from_parts(Translation3::from(pose.translation.vector + (b - a) * ((d - to) / d)), pose.rotation);
+        }
+        let before = world.clearance(link, &pose, MARGIN);
+        let Some((a, b)) = before.witness else { continue };
+        // A small motion, as one closing step makes: a turn of up to 0.1 rad about an axis
+        // through a point near the link, and a shift of up to 1 mm.
+        let axis = nalgebra_unit(rng.unit3());
+        let pivot = pose.translation.vector + Vec3::new(rng.range(-0.05, 0.05), rng.range(-0.05, 0.05), rng.range(-0.05, 0.05));
+        let turn = UnitQuaternion::from_axis_angle(&axis, if parallel { 0.0 } else { rng.range(-0.1, 0.1) });
+        let shift = Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)) * 1e-3;
+        let motion = Pose::from_parts(Translation3::from(pivot + shift), turn) * Pose::from_parts(Translation3::from(-pivot), UnitQuaternion::identity());
+        let moved = motion * pose;
+        let plain = world.clearance(link, &moved, MARGIN);
+        // The closing's bound: the link's closest point carried along, to the body's.
+        let upper = (moved * pose.inverse_transform_point(&a) - b).norm();
+        assert!(upper + 1e-12 >= plain.distance, "case {case}: the carried bound {upper} is below the clearance {}", plain.distance);
+        let within = world.clearance_within(link, &moved, MARGIN, upper);
+        assert_eq!(format!("{within:?}"), format!("{plain:?}"), "case {case}, bound {upper}");
+        carried += 1;
+        if let Some(k) = plain.body {
+            bodies[match k {
+                BodyKind::Object => 0,
+                BodyKind::Obstacle(i) => i + 1,
+            }] += 1;
+        }
+        // A bound below the truth: nothing is found within it, and the plain query answers.
+        if plain.distance > 1e-6 && plain.distance < MARGIN {
+            let within = world.clearance_within(link, &moved, MARGIN, 0.3 * plain.distance);
+            assert_eq!(format!("{within:?}"), format!("{plain:?}"), "case {case}, a wrong bound");
+            wrong += 1;
         }
     }
-    assert!(bounded > 1500 && wrong > 500, "bounded {bounded}, wrong {wrong}");
+    assert!(carried > 900 && wrong > 500, "carried {carried}, wrong {wrong}");
+    assert!(bodies.iter().all(|&n| n > 100), "nearest bodies {bodies:?}");
+}
+
+fn nalgebra_unit(v: Vec3) -> primgrasp_core::nalgebra::Unit<Vec3> {
+    primgrasp_core::nalgebra::Unit::new_normalize(v)
 }
