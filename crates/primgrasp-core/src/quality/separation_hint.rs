@@ -2,18 +2,21 @@
 //! so that a grasp without force closure can be told so without a search.
 //!
 //! The epsilon search ([`super::epsilon`]) ends a grasp without force closure with a separating
-//! direction `u`: `u . w <= 0` for every wrench `w` of the grasp. The grasp wrench space is the
-//! convex hull of the wrenches, so it lies in the half-space `u . x <= 0`, the origin is not
-//! strictly inside it, and the epsilon is 0 (as for every measure that is 0 without force
-//! closure). A later grasp whose wrenches all satisfy `u . w <= 0` for a remembered `u` has no
-//! force closure either, by the same argument, and its epsilon is 0 without the search.
+//! direction `u`: `u . w <= 0` for every wrench `w` of the grasp, up to the search's tolerance.
+//! The grasp wrench space is the convex hull of the wrenches, so it lies in the half-space
+//! `u . x <= 0`, the origin is not strictly inside it, and the epsilon is 0 (as for every
+//! measure that is 0 without force closure). A later grasp whose wrenches all satisfy
+//! `u . w <= 0` for a remembered `u` (tested with no tolerance at all) has no force closure
+//! either, by the same argument, and its epsilon is 0 without the search.
 //!
 //! This is what back-off retries (`simulate`) meet: the same candidate closes again from 4 mm
 //! further back, its contacts move a little, and a grasp that could not resist a push along
-//! `-u` usually still cannot. The test costs one dot product per wrench; the answer is the one
-//! the search gives, since that returns 0 exactly when no facet of the inner polytope passes
-//! more than the force-closure tolerance beyond the origin, which a hull inside `u . x <= 0`
-//! cannot have.
+//! `-u` usually still cannot. The test costs one dot product per wrench. Its answer is the one
+//! the search gives, by a numerical argument rather than a bitwise one: the search returns a
+//! positive epsilon only when every facet of its inner polytope passes the origin by more than
+//! the force-closure tolerance (1e-10 of the wrenches' scale). A polytope of points inside
+//! `u . x <= 0`, even joggled by 1e-12 of that scale as the search's last attempt does, has a
+//! facet within about 1e-12 of the origin.
 
 use std::sync::Mutex;
 
