@@ -189,7 +189,8 @@ impl World {
                         continue;
                     }
                 }
-                // The hull's distance first; the exact one only where the hull is near.
+                // The hull's distance first; the exact one only where the hull is near. (With a
+                // cut-off, a mesh's exact query comes at once: it prunes sooner.)
                 let mesh = b.shape.as_trimesh();
                 let mut d = match &b.hull {
                     Some(_) if bounded && mesh.is_some() => f64::NEG_INFINITY,
@@ -242,7 +243,7 @@ impl World {
         }
         let found = best.distance <= cutoff;
         if bounded && !found {
-            return self.clearance_within(link, pose, exact_below, f64::INFINITY);
+            return self.clearance(link, pose, exact_below);
         }
         best
     }
