@@ -52,9 +52,10 @@
 //! last exact clearance: a point of the link and a point of a body. Carried along with the link
 //! to its new pose, the link's point is still on the link, so its distance to the body's point
 //! bounds the link's distance from above, and the next clearance is asked for triangles within
-//! twice that bound only (`World::clearance_within`: the plain query's answer from fewer
-//! triangles, but for one difference of GJK's tolerance that errs low, in its docs). As a link comes to its contact that bound is about the gap, against the
-//! 3 mm margin of the plain query.
+//! 1.25 times that bound only (`World::clearance_within`: the plain query's answer from fewer
+//! triangles, but for one difference of GJK's tolerance that errs low, in its docs). As a link
+//! comes to its contact that bound is about the gap, against the 3 mm margin of the plain
+//! query.
 //!
 //! **The hand against itself.** The hand's own links are bodies for each other, except pairs
 //! joined by a joint, pairs the hand file excludes, and pairs already within the gap in the

@@ -183,9 +183,9 @@ fn a_query_cut_off_above_the_distance_gives_the_full_querys_answer_bit_for_bit()
             same += 1;
         }
         if d > 1e-7 {
-            // Below the distance; where the certificate is below GJK's distance, between them.
-            let cutoff = if full.1 < d * (1.0 - 1e-6) { 0.5 * (full.1 + d) } else { 0.9 * d };
-            // (tests/clearance_within.rs meets such certificates with the Barrett's links.)
+            // Below the distance. (These poses give no certificate below GJK's distance;
+            // tests/clearance_within.rs meets such certificates with the Barrett's links.)
+            let cutoff = 0.9 * d;
             let (cp, dist) = distance_piece_mesh_within(&piece_pose, piece.shape.as_ref(), &mesh_pose, mesh, &normals, margin, cutoff);
             assert!(matches!(cp, ClosestPoints::Disjoint), "case {case}: {cp:?} below a distance {d}");
             assert_eq!(dist.to_bits(), full.1.min(cutoff).to_bits(), "case {case}: {dist} against {} capped at {cutoff}", full.1);
