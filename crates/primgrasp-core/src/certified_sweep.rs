@@ -41,7 +41,9 @@
 //! 2. GJK between `H` and the body's 26-DOP, unless `H` meets every half-space;
 //! 3. for a mesh, every triangle that the box's separating-axis bound does not already put
 //!    beyond the threshold (`mesh_proximity::triangles_near`): its plane against `H`'s extent
-//!    along its normal, then GJK against `H`.
+//!    along its normal, then its gap along the direction that separated the last triangle
+//!    GJK was asked for (near a convex surface its neighbours curve away along it), then GJK
+//!    against `H`.
 //!
 //! GJK's closest points are not trusted as they are: the separation of the two shapes'
 //! projections on the line between them (their support points along it) is a lower bound of
@@ -160,12 +162,21 @@ pub fn chain_acceleration(chain: &[(Vec3, Vec3, f64)], points: impl Iterator<Ite
 /// A lower bound of the distance between convex `g1` and `g2` (one frame): the separation of
 /// their projections on the line through GJK's closest points (0 or less when they overlap).
 pub fn separation(g1: &(impl SupportMap + ?Sized), g2: &(impl SupportMap + ?Sized)) -> f64 {
+    separation_along(g1, g2).0
+}
+
+/// [`separation`], with the unit direction it projects on (from `g1` toward `g2`) and `g1`'s
+/// reach along it (`max over g1 of n . x`), when GJK gave one.
+fn separation_along(g1: &(impl SupportMap + ?Sized), g2: &(impl SupportMap + ?Sized)) -> (f64, Option<(Vec3, f64)>) {
     match closest_points_support_map_support_map(&Pose::identity(), g1, g2, f64::MAX) {
         ClosestPoints::WithinMargin(p1, p2) => match (p2 - p1).try_normalize(1e-300) {
-            Some(n) => n.dot(&(g2.local_support_point(&-n) - g1.local_support_point(&n))),
-            None => 0.0,
+            Some(n) => {
+                let reach = n.dot(&g1.local_support_point(&n).coords);
+                (n.dot(&g2.local_support_point(&-n).coords) - reach, Some((n, reach)))
+            }
+            None => (0.0, None),
         },
-        _ => 0.0,
+        _ => (0.0, None),
     }
 }
 
@@ -228,11 +239,20 @@ fn body_clear(swept: &impl SupportMap, bx: &PieceBox, b: &crate::collision::Body
         (Some(mesh), Some(normals)) => {
             near.clear();
             triangles_near(bx, mesh, normals, need, near);
+            // The direction of the last triangle's separation, and the hull's reach along it:
+            // a neighbouring triangle is often as far along it, which settles it without GJK.
+            let mut last: Option<(Vec3, f64)> = None;
             near.iter().all(|&(lb, i)| {
                 if lb >= need {
                     return true;
                 }
                 let tri = mesh.triangle(i);
+                if let Some((n, reach)) = last {
+                    let lo = n.dot(&tri.a.coords).min(n.dot(&tri.b.coords)).min(n.dot(&tri.c.coords));
+                    if lo - reach >= need {
+                        return true;
+                    }
+                }
                 // The gap along the triangle's normal: its plane against the hull's extent.
                 if let Some(n) = normals.get(i) {
                     let plane = n.dot(&tri.a.coords);
@@ -242,7 +262,9 @@ fn body_clear(swept: &impl SupportMap, bx: &PieceBox, b: &crate::collision::Body
                         return true;
                     }
                 }
-                separation(swept, &tri) >= need
+                let (gap, along) = separation_along(swept, &tri);
+                last = along.or(last);
+                gap >= need
             })
         }
         (Some(_), None) => false,

@@ -84,6 +84,55 @@ fn a_certified_turn_never_comes_within_the_threshold() {
 }
 
 #[test]
+fn a_short_certified_turn_near_the_surface_never_comes_within_the_threshold() {
+    // As above, with the piece slid to within a few thresholds of the mesh first and turned by
+    // a closing step's angle (up to 0.05 rad): the certificate goes down to the triangles near
+    // the piece, most of them settled by the direction that separated the one before.
+    let mut rng = Rng(73);
+    let (meshes, pieces) = (meshes(), pieces());
+    let (mut certified, mut refused) = (0, 0);
+    for case in 0..600 {
+        let mesh = &meshes[case % 2];
+        let mesh_pose = random_pose(&mut rng, 0.01);
+        let world = World { bodies: vec![mesh_body(BodyKind::Object, Arc::new(mesh.clone()), None, mesh_pose)] };
+        let piece = pieces[case / 2 % 2].clone();
+        let link = Link { name: "l".into(), pieces: vec![piece], material: "m".into() };
+        let threshold = [1e-4, 5e-4, 1e-3][case % 3];
+        let mut start = random_pose(&mut rng, 0.0);
+        start.translation.vector = rng.unit3() * rng.range(0.04, 0.1);
+        let p = &link.pieces[0];
+        let Ok(query::ClosestPoints::WithinMargin(a, b)) = query::closest_points(&(start * p.local), p.shape.as_ref(), &mesh_pose, mesh, 1.0) else { continue };
+        let d = (b - a).norm();
+        let to = threshold * rng.range(1.2, 6.0);
+        start.translation.vector += (b - a) * ((d - to) / d);
+        let axis = rng.unit3();
+        let origin = start.translation.vector + rng.unit3() * rng.range(0.0, 0.1);
+        let chain = [(origin, axis, 1.0)];
+        let angle = rng.range(0.001, 0.05);
+        let a = chain_acceleration(&chain, link.vertices().map(|v| start * v)).unwrap();
+        let at = |s: f64| {
+            let rot = UnitQuaternion::from_axis_angle(&Unit::new_normalize(axis), s);
+            let t = Translation3::from(origin + rot * (start.translation.vector - origin));
+            Pose::from_parts(t, rot * start.rotation)
+        };
+        if exact_distance(&link, &start, mesh, &mesh_pose) <= threshold {
+            continue;
+        }
+        if world.sweep_clear(&link, &start, &at(angle), threshold + a * angle * angle / 8.0) {
+            certified += 1;
+            for k in 0..=400 {
+                let s = angle * k as f64 / 400.0;
+                let d = exact_distance(&link, &at(s), mesh, &mesh_pose);
+                assert!(d >= threshold - 1e-12, "case {case}: certified, but {d} at {s} of {angle} rad (threshold {threshold})");
+            }
+        } else {
+            refused += 1;
+        }
+    }
+    assert!(certified > 200 && refused > 30, "certified {certified}, refused {refused}");
+}
+
+#[test]
 fn the_chain_bound_holds_for_parallel_joints() {
     // Chains of 1 to 3 parallel joints with random origins, senses and rates: the second
     // difference of every vertex's path never exceeds the bound, neither does its distance

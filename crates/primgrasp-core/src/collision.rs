@@ -15,7 +15,7 @@ use parry3d_f64::query::{self, ClosestPoints, ShapeCastOptions};
 use parry3d_f64::shape::{SharedShape, TriMesh};
 
 use crate::hand::Link;
-use crate::mesh_proximity::{box_axes_lower_bound, certified_distance, distance_piece_mesh_within, piece_intersects_mesh, triangles_near, PieceBox, TriangleNormals};
+use crate::mesh_proximity::{box_axes_lower_bound, certified_distance, distance_piece_mesh_within, piece_intersects_mesh, triangles_near, PieceBox, SeparatingAxis, TriangleNormals};
 use crate::math::{Pose, Pt3, Vec3};
 use crate::mesh_sweep::cast_piece_mesh;
 use crate::support::OctantSupport;
@@ -307,10 +307,18 @@ impl World {
         // contact query would find no contact with the others.
         let mut near = Vec::new();
         triangles_near(&PieceBox::new(shape, piece_in_body), mesh, &body.triangle_normals(mesh), threshold, &mut near);
+        // Nor the triangles that the last contact's normal puts beyond it (`mesh_proximity`,
+        // step 5): they are farther than the threshold too.
+        let mut axis: Option<SeparatingAxis> = None;
         for &(_, tri) in &near {
             let t = mesh.triangle(tri);
+            if axis.is_some_and(|a| a.beyond(&t, threshold)) {
+                continue;
+            }
             // Closest points of the triangle (shape 1) and the piece (shape 2), in the body frame.
             if let Ok(Some(c)) = query::contact(&Pose::identity(), &t, piece_in_body, shape, threshold) {
+                // normal1 points out of the triangle, toward the piece.
+                axis = SeparatingAxis::along(piece_in_body, shape, &-c.normal1.into_inner());
                 out.push(RawContact {
                     body: body.kind,
                     point: body.pose * c.point1,

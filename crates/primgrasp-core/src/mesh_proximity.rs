@@ -42,6 +42,16 @@
 //!    parallel to one of its faces get their exact distance
 //!    ([`PieceBox::parallel_triangle_distance`]). And GJK is never asked with a margin: its
 //!    early "disjoint" verdict was wrong where a face closes on a parallel mesh edge.
+//! 5. **The best direction.** Any unit direction `n` separates two convex sets by no more than
+//!    their distance: `dist(T, piece) >= min over v in T of n . v - max over x in the piece of
+//!    n . x`. Once a best triangle is found, `n` is taken from the piece's closest point to
+//!    the triangle's ([`SeparatingAxis`]); near a convex surface the triangles around the
+//!    nearest one curve away along it, so those whose gap along `n` exceeds the best distance
+//!    are passed over without their GJK. Their distances, and their certificates (both at
+//!    least that gap), are above the best, so neither the closest points nor the certified
+//!    distance change; the one exception is a triangle whose GJK has not converged, whose own
+//!    certificate (the fallback of step 4) can fall below its gap: there the answer is the
+//!    larger of the two bounds, still certified.
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::partitioning::BvhNode;
@@ -368,6 +378,8 @@ fn closest_points_certified(
     // (distance, point on the piece in its frame, point on the mesh in the mesh frame)
     let mut best: Option<(f64, Pt3, Pt3)> = None;
     let mut certified = f64::INFINITY;
+    // The best closest points' direction (step 5) and the piece's reach along it.
+    let mut axis: Option<SeparatingAxis> = None;
     for &(lb, i) in candidates {
         let cut = best.map_or(margin, |b| b.0);
         if lb > cut {
@@ -375,6 +387,9 @@ fn closest_points_certified(
         }
         // Triangle first, piece second, in the mesh frame: parry's per-part query.
         let tri = mesh.triangle(i);
+        if axis.is_some_and(|a| a.beyond(&tri, cut)) {
+            continue;
+        }
         // GJK can overstate a distance (step 4): its answers are certified, and a triangle
         // parallel to a face of a box piece, where it fails, gets its exact distance whatever
         // GJK says. GJK is asked without a margin: its margin-limited "disjoint" was wrong for
@@ -403,6 +418,7 @@ fn closest_points_certified(
                 }
                 if d <= cut && best.is_none_or(|b| d < b.0) {
                     best = Some((d, on_piece, on_tri));
+                    axis = SeparatingAxis::new(&rel, piece, &(rel * on_piece), &on_tri);
                 }
             }
             _ => {}
@@ -411,6 +427,44 @@ fn closest_points_certified(
     match best {
         Some((d, on_piece, on_tri)) => (ClosestPoints::WithinMargin(piece_pose * on_piece, mesh_pose * on_tri), certified.min(d)),
         None => (ClosestPoints::Disjoint, certified.min(margin)),
+    }
+}
+
+/// A unit direction `n` from a convex piece toward a mesh (the mesh's frame) and the piece's
+/// reach along it, `h = max over the piece of n . x`: a triangle whose vertices all lie beyond
+/// `h + s` along `n` is more than `s` from the piece (step 5).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SeparatingAxis {
+    n: Vec3,
+    h: f64,
+}
+
+/// Slack (m) of [`SeparatingAxis::beyond`] over its rounding: the gap it computes is within
+/// about `1e-16` m of the exact one at the scale of a hand.
+const AXIS_SLACK: f64 = 1e-12;
+
+impl SeparatingAxis {
+    /// The direction from `from` (a point of the piece, placed by `pose`) to `to` (mesh frame),
+    /// with the piece's reach along it; `None` when the points coincide or the piece has no
+    /// support function.
+    pub(crate) fn new(pose: &Pose, piece: &dyn Shape, from: &Pt3, to: &Pt3) -> Option<Self> {
+        Self::along(pose, piece, &(to - from).try_normalize(1e-300)?)
+    }
+
+    /// The unit direction `n` with the piece's reach along it (`None` when the piece has no
+    /// support function).
+    pub(crate) fn along(pose: &Pose, piece: &dyn Shape, n: &Vec3) -> Option<Self> {
+        let support = piece.as_support_map()?;
+        Some(Self { n: *n, h: n.dot(&support.support_point(pose, n).coords) })
+    }
+
+    /// Whether triangle `t` is certainly farther than `s` from the piece: the gap between the
+    /// piece's reach and the triangle's nearest vertex along the axis exceeds `s` (by
+    /// [`AXIS_SLACK`]).
+    #[inline]
+    pub(crate) fn beyond(&self, t: &Triangle, s: f64) -> bool {
+        let lo = self.n.dot(&t.a.coords).min(self.n.dot(&t.b.coords)).min(self.n.dot(&t.c.coords));
+        lo - self.h > s + AXIS_SLACK
     }
 }
 
