@@ -167,9 +167,11 @@ impl World {
     /// the plain query. One difference remains, and it errs low: the plain query passes over a
     /// piece whose 26-DOP distance reaches the best so far, and that distance may exceed the
     /// truth by GJK's tolerance (1e-9 relative), so with two pieces within that of each other
-    /// this query may answer the other one, up to 1e-9 nearer. tests/clearance_within.rs and
-    /// the plans compared in bench/README.md ("Closing: clearances within the last closest
-    /// points") found no difference.
+    /// this query may answer the other one, up to 1e-9 nearer. And where a triangle's GJK has
+    /// not converged, the two queries, which pass over different triangles by their last
+    /// separating direction (`mesh_proximity`, step 5), may certify different bounds, both
+    /// valid. tests/clearance_within.rs and the plans compared in bench/README.md ("Closing:
+    /// clearances within the last closest points") found no difference.
     pub fn clearance_within(&self, link: &Link, pose: &Pose, exact_below: f64, upper: f64) -> Clearance {
         // A quarter above the bound: GJK overstates distances near parallel faces, and a nearest
         // piece it puts beyond the cut-off sends the query back to the plain one (measured

@@ -42,16 +42,18 @@
 //!    parallel to one of its faces get their exact distance
 //!    ([`PieceBox::parallel_triangle_distance`]). And GJK is never asked with a margin: its
 //!    early "disjoint" verdict was wrong where a face closes on a parallel mesh edge.
-//! 5. **The best direction.** Any unit direction `n` separates two convex sets by no more than
+//! 5. **The last direction.** Any unit direction `n` separates two convex sets by no more than
 //!    their distance: `dist(T, piece) >= min over v in T of n . v - max over x in the piece of
-//!    n . x`. Once a best triangle is found, `n` is taken from the piece's closest point to
-//!    the triangle's ([`SeparatingAxis`]); near a convex surface the triangles around the
-//!    nearest one curve away along it, so those whose gap along `n` exceeds the best distance
-//!    are passed over without their GJK. Their distances, and their certificates (both at
-//!    least that gap), are above the best, so neither the closest points nor the certified
-//!    distance change; the one exception is a triangle whose GJK has not converged, whose own
-//!    certificate (the fallback of step 4) can fall below its gap: there the answer is the
-//!    larger of the two bounds, still certified.
+//!    n . x`. After each triangle's GJK, `n` is taken from the piece's closest point to the
+//!    triangle's ([`SeparatingAxis`]); near a convex surface the triangles around that one
+//!    curve away along it, so those whose gap along `n` exceeds what they must beat (the best
+//!    distance so far, or the margin) are passed over without their GJK. Their distances, and
+//!    their certificates (both at least that gap), are above it, so neither the closest points
+//!    nor the certified distance change; the one exception is a triangle whose GJK has not
+//!    converged, whose own certificate (the fallback of step 4) can fall below its gap: there
+//!    the answer is the larger of the two bounds, still certified. (With the best triangle's
+//!    direction instead of the last one's, the mug's plan took 2.400 G instructions against
+//!    2.236 G; with both, 2.228 G: bench/README.md.)
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::partitioning::BvhNode;
@@ -378,7 +380,7 @@ fn closest_points_certified(
     // (distance, point on the piece in its frame, point on the mesh in the mesh frame)
     let mut best: Option<(f64, Pt3, Pt3)> = None;
     let mut certified = f64::INFINITY;
-    // The best closest points' direction (step 5) and the piece's reach along it.
+    // The last closest points' direction (step 5) and the piece's reach along it.
     let mut axis: Option<SeparatingAxis> = None;
     for &(lb, i) in candidates {
         let cut = best.map_or(margin, |b| b.0);
@@ -418,8 +420,8 @@ fn closest_points_certified(
                 }
                 if d <= cut && best.is_none_or(|b| d < b.0) {
                     best = Some((d, on_piece, on_tri));
-                    axis = SeparatingAxis::new(&rel, piece, &(rel * on_piece), &on_tri);
                 }
+                axis = SeparatingAxis::new(&rel, piece, &(rel * on_piece), &on_tri).or(axis);
             }
             _ => {}
         }
