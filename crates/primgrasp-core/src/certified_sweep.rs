@@ -171,8 +171,8 @@ fn separation_along(g1: &(impl SupportMap + ?Sized), g2: &(impl SupportMap + ?Si
     match closest_points_support_map_support_map(&Pose::identity(), g1, g2, f64::MAX) {
         ClosestPoints::WithinMargin(p1, p2) => match (p2 - p1).try_normalize(1e-300) {
             Some(n) => {
-                let reach = n.dot(&g1.local_support_point(&n).coords);
-                (n.dot(&g2.local_support_point(&-n).coords) - reach, Some((n, reach)))
+                let on_g1 = g1.local_support_point(&n);
+                (n.dot(&(g2.local_support_point(&-n) - on_g1)), Some((n, n.dot(&on_g1.coords))))
             }
             None => (0.0, None),
         },
