@@ -38,6 +38,32 @@ fn chain_point(chain: &[(Vec3, Vec3, f64)], x: &Pt3, s: f64) -> Pt3 {
     p
 }
 
+/// Whether `world` certifies `link` turning by `angle` about the axis `(origin, axis)` from
+/// `start`, at `threshold` grown by the turn's bulge; a certified turn is sampled at 401 angles,
+/// each asserted at least `threshold` from the mesh by parry's exact distance. `None` when the
+/// start is already within the threshold.
+#[allow(clippy::too_many_arguments)]
+fn certified_turn(world: &World, link: &Link, (mesh, mesh_pose): (&TriMesh, &Pose), start: &Pose, (origin, axis): (&Vec3, &Vec3), angle: f64, threshold: f64, case: usize) -> Option<bool> {
+    let a = chain_acceleration(&[(*origin, *axis, 1.0)], link.vertices().map(|v| start * v)).unwrap();
+    let at = |s: f64| {
+        let rot = UnitQuaternion::from_axis_angle(&Unit::new_normalize(*axis), s);
+        let t = Translation3::from(origin + rot * (start.translation.vector - origin));
+        Pose::from_parts(t, rot * start.rotation)
+    };
+    if exact_distance(link, start, mesh, mesh_pose) <= threshold {
+        return None;
+    }
+    if !world.sweep_clear(link, start, &at(angle), threshold + a * angle * angle / 8.0) {
+        return Some(false);
+    }
+    for k in 0..=400 {
+        let s = angle * k as f64 / 400.0;
+        let d = exact_distance(link, &at(s), mesh, mesh_pose);
+        assert!(d >= threshold - 1e-12, "case {case}: certified, but {d} at {s} of {angle} rad (threshold {threshold})");
+    }
+    Some(true)
+}
+
 #[test]
 fn a_certified_turn_never_comes_within_the_threshold() {
     // A piece turning about a random axis near a mesh, by up to 1.2 rad: whenever the sweep of
@@ -57,27 +83,12 @@ fn a_certified_turn_never_comes_within_the_threshold() {
         start.translation.vector = rng.unit3() * rng.range(0.04, 0.1);
         let axis = rng.unit3();
         let origin = start.translation.vector + rng.unit3() * rng.range(0.0, 0.1);
-        let chain = [(origin, axis, 1.0)];
         let angle = rng.range(0.01, 1.2);
         let threshold = [1e-4, 1e-3, 5e-3][case % 3];
-        let a = chain_acceleration(&chain, link.vertices().map(|v| start * v)).unwrap();
-        let at = |s: f64| {
-            let rot = UnitQuaternion::from_axis_angle(&Unit::new_normalize(axis), s);
-            let t = Translation3::from(origin + rot * (start.translation.vector - origin));
-            Pose::from_parts(t, rot * start.rotation)
-        };
-        if exact_distance(&link, &start, mesh, &mesh_pose) <= threshold {
-            continue;
-        }
-        if world.sweep_clear(&link, &start, &at(angle), threshold + a * angle * angle / 8.0) {
-            certified += 1;
-            for k in 0..=400 {
-                let s = angle * k as f64 / 400.0;
-                let d = exact_distance(&link, &at(s), mesh, &mesh_pose);
-                assert!(d >= threshold - 1e-12, "case {case}: certified, but {d} at {s} of {angle} rad (threshold {threshold})");
-            }
-        } else {
-            refused += 1;
+        match certified_turn(&world, &link, (mesh, &mesh_pose), &start, (&origin, &axis), angle, threshold, case) {
+            Some(true) => certified += 1,
+            Some(false) => refused += 1,
+            None => {}
         }
     }
     assert!(certified > 60 && refused > 40, "certified {certified}, refused {refused}");
@@ -107,26 +118,11 @@ fn a_short_certified_turn_near_the_surface_never_comes_within_the_threshold() {
         start.translation.vector += (b - a) * ((d - to) / d);
         let axis = rng.unit3();
         let origin = start.translation.vector + rng.unit3() * rng.range(0.0, 0.1);
-        let chain = [(origin, axis, 1.0)];
         let angle = rng.range(0.001, 0.05);
-        let a = chain_acceleration(&chain, link.vertices().map(|v| start * v)).unwrap();
-        let at = |s: f64| {
-            let rot = UnitQuaternion::from_axis_angle(&Unit::new_normalize(axis), s);
-            let t = Translation3::from(origin + rot * (start.translation.vector - origin));
-            Pose::from_parts(t, rot * start.rotation)
-        };
-        if exact_distance(&link, &start, mesh, &mesh_pose) <= threshold {
-            continue;
-        }
-        if world.sweep_clear(&link, &start, &at(angle), threshold + a * angle * angle / 8.0) {
-            certified += 1;
-            for k in 0..=400 {
-                let s = angle * k as f64 / 400.0;
-                let d = exact_distance(&link, &at(s), mesh, &mesh_pose);
-                assert!(d >= threshold - 1e-12, "case {case}: certified, but {d} at {s} of {angle} rad (threshold {threshold})");
-            }
-        } else {
-            refused += 1;
+        match certified_turn(&world, &link, (mesh, &mesh_pose), &start, (&origin, &axis), angle, threshold, case) {
+            Some(true) => certified += 1,
+            Some(false) => refused += 1,
+            None => {}
         }
     }
     assert!(certified > 200 && refused > 30, "certified {certified}, refused {refused}");

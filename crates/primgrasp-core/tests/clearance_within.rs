@@ -8,40 +8,14 @@
 
 mod common;
 
-use std::sync::Arc;
-
 use common::rng::Rng;
 use common::random_pose;
-use parry3d_f64::shape::SharedShape;
-use primgrasp_core::collision::{mesh_body, Body, BodyKind, World};
+use primgrasp_core::collision::BodyKind;
 use primgrasp_core::hand::barrett_bh8;
 use primgrasp_core::math::{Pose, Vec3};
 use primgrasp_core::nalgebra::{Translation3, UnitQuaternion};
 
 const MARGIN: f64 = 3e-3;
-
-fn world(rng: &mut Rng) -> World {
-    let [curved, flat] = common::probe_meshes();
-    let shift = |x: f64| Pose::translation(x, 0.0, 0.0);
-    let obstacle = Body {
-        kind: BodyKind::Obstacle(1),
-        shape: SharedShape::cuboid(0.02, 0.05, 0.03),
-        pose: shift(-0.12),
-        solid: None,
-        hull: None,
-        hull_support: None,
-        hull_planes: Vec::new(),
-        normals: None,
-    };
-    World {
-        bodies: vec![
-            mesh_body(BodyKind::Object, Arc::new(curved), None, random_pose(rng, 0.01)),
-            // Axis-aligned, so that links turned as their frames meet its faces in parallel.
-            mesh_body(BodyKind::Obstacle(0), Arc::new(flat), None, shift(0.12 + rng.range(-0.01, 0.01))),
-            obstacle,
-        ],
-    }
-}
 
 #[test]
 fn the_carried_closest_points_give_the_plain_clearance_bit_for_bit_and_a_wrong_bound_falls_back() {
@@ -49,7 +23,7 @@ fn the_carried_closest_points_give_the_plain_clearance_bit_for_bit_and_a_wrong_b
     let links: Vec<_> = hand.links.iter().filter(|l| !l.pieces.is_empty()).collect();
     assert!(links.iter().any(|l| l.pieces.len() > 1), "some link has several pieces");
     let mut rng = Rng(5);
-    let world = world(&mut rng);
+    let world = common::two_meshes_and_a_box(&mut rng);
     let (mut carried, mut wrong, mut bodies) = (0, 0, [0; 3]);
     for case in 0..4000 {
         let link = links[case % links.len()];

@@ -6,41 +6,16 @@
 
 mod common;
 
-use std::sync::Arc;
-
 use common::rng::Rng;
 use common::random_pose;
 use parry3d_f64::query;
-use parry3d_f64::shape::SharedShape;
-use primgrasp_core::collision::{mesh_body, Body, BodyKind, RawContact, World};
+use primgrasp_core::collision::{RawContact, World};
 use primgrasp_core::hand::{barrett_bh8, Link};
 use primgrasp_core::math::Pose;
 use primgrasp_core::nalgebra::Translation3;
 
 /// The contact threshold of the planner's default settings (m).
 const THRESHOLD: f64 = 2e-4;
-
-fn world(rng: &mut Rng) -> World {
-    let [curved, flat] = common::probe_meshes();
-    let shift = |x: f64| Pose::translation(x, 0.0, 0.0);
-    let obstacle = Body {
-        kind: BodyKind::Obstacle(1),
-        shape: SharedShape::cuboid(0.02, 0.05, 0.03),
-        pose: shift(-0.12),
-        solid: None,
-        hull: None,
-        hull_support: None,
-        hull_planes: Vec::new(),
-        normals: None,
-    };
-    World {
-        bodies: vec![
-            mesh_body(BodyKind::Object, Arc::new(curved), None, random_pose(rng, 0.01)),
-            mesh_body(BodyKind::Obstacle(0), Arc::new(flat), None, shift(0.12 + rng.range(-0.01, 0.01))),
-            obstacle,
-        ],
-    }
-}
 
 /// parry's contact query for every piece of `link` against every triangle of every mesh (and
 /// every other body whole), in the frames `World::contacts` uses.
@@ -87,7 +62,7 @@ fn culled_contacts_are_parrys_over_every_triangle_bit_for_bit() {
     let hand = barrett_bh8();
     let links: Vec<_> = hand.links.iter().filter(|l| !l.pieces.is_empty()).collect();
     let mut rng = Rng(17);
-    let world = world(&mut rng);
+    let world = common::two_meshes_and_a_box(&mut rng);
     let (mut with, mut several, mut total) = (0, 0, 0);
     for case in 0..2000 {
         let link = links[case % links.len()];

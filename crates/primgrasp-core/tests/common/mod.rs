@@ -3,11 +3,14 @@
 
 pub mod rng;
 
+use std::sync::Arc;
+
+use primgrasp_core::collision::{mesh_body, Body, BodyKind, World};
 use primgrasp_core::hand::{barrett_bh8, ConvexPiece};
 use primgrasp_core::material::FrictionTable;
 use primgrasp_core::math::{Pose, Pt3, Vec3};
 use primgrasp_core::nalgebra::{Translation3, UnitQuaternion};
-use primgrasp_core::parry::shape::TriMesh;
+use primgrasp_core::parry::shape::{SharedShape, TriMesh};
 use primgrasp_core::object::GraspObject;
 use primgrasp_core::plan::Scene;
 use primgrasp_core::primitives::{Primitive, PrimitiveShape};
@@ -35,6 +38,32 @@ pub fn probe_pieces() -> [ConvexPiece; 2] {
 pub fn probe_meshes() -> [TriMesh; 2] {
     let m = |(v, t): (Vec<Pt3>, Vec<[u32; 3]>)| TriMesh::new(v, t).unwrap();
     [m(cylinder_mesh(0.04, 0.1, 48)), m(box_mesh([0.06, 0.2, 0.03]))]
+}
+
+/// A world of the probe meshes and a box that is not a mesh: the curved mesh as the object,
+/// at a random pose within 10 mm of the origin; the flat one as obstacle 0, axis-aligned about
+/// 120 mm along +x (so that links turned as their frames meet its faces in parallel); and a
+/// 40 x 100 x 60 mm box as obstacle 1, 120 mm along -x.
+pub fn two_meshes_and_a_box(rng: &mut rng::Rng) -> World {
+    let [curved, flat] = probe_meshes();
+    let shift = |x: f64| Pose::translation(x, 0.0, 0.0);
+    let obstacle = Body {
+        kind: BodyKind::Obstacle(1),
+        shape: SharedShape::cuboid(0.02, 0.05, 0.03),
+        pose: shift(-0.12),
+        solid: None,
+        hull: None,
+        hull_support: None,
+        hull_planes: Vec::new(),
+        normals: None,
+    };
+    World {
+        bodies: vec![
+            mesh_body(BodyKind::Object, Arc::new(curved), None, random_pose(rng, 0.01)),
+            mesh_body(BodyKind::Obstacle(0), Arc::new(flat), None, shift(0.12 + rng.range(-0.01, 0.01))),
+            obstacle,
+        ],
+    }
 }
 
 /// A closed cylinder mesh, axis z, centred, `n` segments, outward winding.
