@@ -170,8 +170,9 @@ impl World {
     /// this query may answer the other one, up to 1e-9 nearer. And where a triangle's GJK has
     /// not converged, the two queries, which pass over different triangles by their last
     /// separating direction (`mesh_proximity`, step 5), may certify different bounds, both
-    /// valid. tests/clearance_within.rs and the plans compared in bench/README.md ("Closing:
-    /// clearances within the last closest points") found no difference.
+    /// valid. tests/clearance_within.rs finds no difference, bit for bit; bench/README.md lists
+    /// what the plans compared there showed ("Closing: clearances within the last closest
+    /// points"; "Closing: the last separating direction").
     pub fn clearance_within(&self, link: &Link, pose: &Pose, exact_below: f64, upper: f64) -> Clearance {
         // A quarter above the bound: GJK overstates distances near parallel faces, and a nearest
         // piece it puts beyond the cut-off sends the query back to the plain one (measured
