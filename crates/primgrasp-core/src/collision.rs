@@ -143,6 +143,15 @@ impl World {
     /// itself, and closing would move it by that much per round. There the BVH's boxes give a
     /// larger bound instead (`node_bound`, up to four margins): every triangle lies in a box,
     /// so the smallest gap between the piece's box and a cut of the tree bounds them all.
+    ///
+    /// The pieces are asked nearest first by their boxes' gaps from each body's half-spaces
+    /// (`HalfspaceGaps`), and a piece whose gap already reaches the best distance is passed
+    /// over: the gap is below its distance, so it cannot be nearer. The answer is the smallest
+    /// of the pieces' own, but where two pieces lie at one distance (faces parallel to a
+    /// body's), GJK's distances for them differ in the last bits, and the order decides which
+    /// of the two is answered: at most 5e-15 m more than asking every piece in the link's
+    /// order, in the plans compared (bench/README.md, "Closing: the nearest piece first";
+    /// tests/clearance_nearest_first.rs holds the answer against the pieces' own).
     pub fn clearance(&self, link: &Link, pose: &Pose, exact_below: f64) -> Clearance {
         self.clearance_within(link, pose, exact_below, f64::INFINITY)
     }
@@ -180,17 +189,16 @@ impl World {
         let cutoff = exact_below.min(1.25 * upper + 1e-12);
         let bounded = cutoff < exact_below;
         let mut best = Clearance { distance: f64::INFINITY, body: None, witness: None };
-        for p in &link.pieces {
+        let gaps = HalfspaceGaps::new(self, link, pose);
+        for pi in gaps.nearest_first() {
+            let p = &link.pieces[pi];
             let pp = pose * p.local;
-            for b in &self.bodies {
+            for (bi, b) in self.bodies.iter().enumerate() {
                 // A piece whose separation from the body's half-spaces already reaches the best
                 // distance cannot be nearer (the half-spaces' bound is below the hull's distance,
                 // which is below the body's): skipping it changes nothing.
-                if best.distance.is_finite() && !b.hull_planes.is_empty() {
-                    let bx = PieceBox::new(p.shape.as_ref(), &b.pose.inv_mul(&pp));
-                    if bx.halfspace_gap(&b.hull_planes) >= best.distance {
-                        continue;
-                    }
+                if best.distance.is_finite() && gaps.gap(pi, bi) >= best.distance {
+                    continue;
                 }
                 // The hull's distance first; the exact one only where the hull is near. (With a
                 // cut-off, a mesh's exact query comes at once: it prunes sooner.)
@@ -330,6 +338,85 @@ impl World {
                     distance: c.dist,
                 });
             }
+        }
+    }
+}
+
+/// How many (piece, body) gaps [`HalfspaceGaps`] keeps without allocating: a Barrett link has
+/// three pieces and a scene one to three bodies.
+const INLINE_GAPS: usize = 16;
+
+/// Each piece's separation from each body's half-spaces (`PieceBox::halfspace_gap`, a lower
+/// bound of its distance to the body; minus infinity for a body without half-spaces), and the
+/// pieces ordered by their smallest, nearest first (ties in the link's order).
+///
+/// Asked in that order, the nearest piece tends to come first, and its distance then passes
+/// over the pieces whose gaps already reach it, where the link's order asked them first (a
+/// Barrett link's pieces run from its joint to its tip, and the tip is most often nearest).
+/// A link of one piece has nothing to order, and its gap from the first body is never asked
+/// for (nothing is best yet when it is asked), so that one is not computed (an Allegro link is
+/// one hull).
+struct HalfspaceGaps {
+    bodies: usize,
+    pieces: usize,
+    /// `gap(k, b)` at `k * bodies + b`, inline when every gap fits.
+    gaps_inline: [f64; INLINE_GAPS],
+    gaps_heap: Vec<f64>,
+    /// The pieces nearest first, inline when the gaps are.
+    order_inline: [u16; INLINE_GAPS],
+    order_heap: Vec<usize>,
+}
+
+impl HalfspaceGaps {
+    fn new(world: &World, link: &Link, pose: &Pose) -> Self {
+        let (n, m) = (link.pieces.len(), world.bodies.len());
+        let inline = n * m <= INLINE_GAPS;
+        let mut out = Self { bodies: m, pieces: n, gaps_inline: [f64::NEG_INFINITY; INLINE_GAPS], gaps_heap: Vec::new(), order_inline: [0; INLINE_GAPS], order_heap: Vec::new() };
+        if !inline {
+            out.gaps_heap = vec![f64::NEG_INFINITY; n * m];
+            out.order_heap = (0..n).collect();
+        }
+        let gaps = if inline { &mut out.gaps_inline[..n * m] } else { &mut out.gaps_heap[..] };
+        for (k, p) in link.pieces.iter().enumerate() {
+            let pp = pose * p.local;
+            for (b, body) in world.bodies.iter().enumerate().skip(if n == 1 { 1 } else { 0 }) {
+                if !body.hull_planes.is_empty() {
+                    gaps[k * m + b] = PieceBox::new(p.shape.as_ref(), &body.pose.inv_mul(&pp)).halfspace_gap(&body.hull_planes);
+                }
+            }
+        }
+        if n == 1 {
+            return out;
+        }
+        let nearest = |k: usize| gaps[k * m..(k + 1) * m].iter().copied().fold(f64::INFINITY, f64::min);
+        if inline {
+            // Insertion sort: stable, without allocating, for a handful of pieces.
+            for k in 0..n {
+                let mut i = k;
+                while i > 0 && nearest(out.order_inline[i - 1] as usize) > nearest(k) {
+                    out.order_inline[i] = out.order_inline[i - 1];
+                    i -= 1;
+                }
+                out.order_inline[i] = k as u16;
+            }
+        } else {
+            out.order_heap.sort_by(|&a, &b| nearest(a).total_cmp(&nearest(b)));
+        }
+        out
+    }
+
+    /// The pieces' indices, nearest first.
+    fn nearest_first(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.pieces).map(|i| if self.order_heap.is_empty() { self.order_inline[i] as usize } else { self.order_heap[i] })
+    }
+
+    /// The gap (m) of piece `k` from body `b`.
+    fn gap(&self, k: usize, b: usize) -> f64 {
+        let i = k * self.bodies + b;
+        if self.gaps_heap.is_empty() {
+            self.gaps_inline[i]
+        } else {
+            self.gaps_heap[i]
         }
     }
 }
