@@ -149,7 +149,7 @@ impl World {
     /// over: the gap is below its distance, so it cannot be nearer. The answer is the smallest
     /// of the pieces' own, but where two pieces lie at one distance (faces parallel to a
     /// body's), GJK's distances for them differ in the last bits, and the order decides which
-    /// of the two is answered: at most 5e-15 m more than asking every piece in the link's
+    /// of the two is answered: up to 2.2e-14 m either way against asking them in the link's
     /// order, in the plans compared (bench/README.md, "Closing: the nearest piece first";
     /// tests/clearance_nearest_first.rs holds the answer against the pieces' own).
     pub fn clearance(&self, link: &Link, pose: &Pose, exact_below: f64) -> Clearance {

@@ -64,7 +64,6 @@ fn a_link_clearance_is_the_smallest_of_its_pieces_own_to_gjk_rounding() {
         }
     }
     assert!(near > 1000 && far > 300, "near {near}, far {far}");
-    // Pieces at one distance (faces parallel to a body's) differ by GJK's rounding only.
-    eprintln!("near {near} far {far} up {moved_up}");
+    // Only pieces at one distance (faces parallel to a body's) answer above the smallest.
     assert!(moved_up < 300, "{moved_up} cases above the smallest piece's clearance");
 }
