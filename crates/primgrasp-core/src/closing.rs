@@ -57,6 +57,19 @@
 //! comes to its contact that bound is about the gap, against the 3 mm margin of the plain
 //! query.
 //!
+//! **Far links that cannot set the step.** A link's clearance answered from the bodies' hulls
+//! alone (`Clearance::hulls_only`: every piece beyond the margin of every 26-DOP) is kept with
+//! the link's pose, and wherever the link moves it stays a lower bound, less how far the link's
+//! points have moved (`Lower::at`). Before asking a link of a group for its clearance, that
+//! bound is checked: when every link asked so far is beyond the margin and the bound is too,
+//! and its safe step `(lb - gap/2) / B` is at least the smallest of theirs, the link cannot set
+//! the group's step, and its query is passed over; where a link asked later comes within the
+//! margin, the Newton estimates apply, and a link passed over is asked after all unless its
+//! bound allows twice the step (the cap of an accelerated step). A certified step asks the
+//! links passed over, since its bulge cap and its cover test take each link's clearance. So
+//! every decision of a round is what it was with every link asked. The links are asked
+//! smallest bound-step first.
+//!
 //! **The hand against itself.** The hand's own links are bodies for each other, except pairs
 //! joined by a joint, pairs the hand file excludes, and pairs already within the gap in the
 //! preshape's open state (they are built into each other). Each round every group proposes its
@@ -117,6 +130,9 @@ pub struct ClosingModel {
     own_radius: Vec<f64>,
     /// Bounding sphere (link frame) of each piece of each link.
     spheres: Vec<Vec<(Pt3, f64)>>,
+    /// For each link, a centre (link frame: its vertices' box's) and the largest distance of
+    /// its vertices from it.
+    reach: Vec<(Pt3, f64)>,
     /// Per preshape (in [`Preshape::ALL`] order): the link pairs checked against each other.
     pairs: [Vec<(usize, usize)>; 4],
     /// Per preshape: which of those pairs can never meet when closing from its open state
@@ -131,6 +147,15 @@ impl ClosingModel {
         let ancestors: Vec<Vec<usize>> = (0..n).map(|l| hand.ancestor_joints(l)).collect();
         let own_radius = (0..n).map(|l| hand.parent_joint(l).map_or(0.0, |j| hand.joints[j].radius_in_child(hand.links[l].vertices()))).collect();
         let spheres = hand.links.iter().map(|l| l.pieces.iter().map(|p| p.bounding_sphere()).collect()).collect();
+        let reach = hand
+            .links
+            .iter()
+            .map(|l| {
+                let (lo, hi) = l.vertices().fold((Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)), |(lo, hi), v| (lo.inf(&v.coords), hi.sup(&v.coords)));
+                let c = if lo.x <= hi.x { Pt3::from((lo + hi) * 0.5) } else { Pt3::origin() };
+                (c, l.vertices().map(|v| (v - c).norm()).fold(0.0, f64::max))
+            })
+            .collect();
         let pairs = Preshape::ALL.map(|p| {
             let Some(state) = hand.preshapes[p.index()].as_ref() else { return Vec::new() };
             let poses = hand.link_poses(state);
@@ -147,7 +172,7 @@ impl ClosingModel {
             }
             out
         });
-        let mut cm = Self { ancestors, own_radius, spheres, pairs, separated: Default::default() };
+        let mut cm = Self { ancestors, own_radius, spheres, reach, pairs, separated: Default::default() };
         cm.separated = Preshape::ALL.map(|p| match hand.preshapes[p.index()].as_ref() {
             Some(state) => cm.separated_from(hand, world_gap, state, &cm.pairs[p.index()]),
             None => Vec::new(),
@@ -242,6 +267,9 @@ struct Group {
 struct LinkMotion {
     bound: f64,
     clearance: Clearance,
+    /// False when `clearance` is a lower bound that stood in for the query
+    /// (`TrialContext::link_motions`).
+    asked: bool,
 }
 
 /// A link's closest points to a body at some pose of the link: a point of the link and a
@@ -262,6 +290,29 @@ impl Witness {
     fn upper(&self, at: &Pose) -> f64 {
         let carried = at * self.link_pose.inverse_transform_point(&self.on_link);
         (carried - self.on_body).norm()
+    }
+}
+
+/// A link's clearance when it was last asked, and its pose (plan frame) then.
+#[derive(Clone, Copy, Debug)]
+struct Lower {
+    distance: f64,
+    pose: Pose,
+}
+
+impl Lower {
+    /// A lower bound of the link's clearance at pose `at`, for a link whose vertices lie within
+    /// `radius` of the point `centre` (link frame): the clearance less the farthest any point
+    /// of the link has moved. A point `v` moves by `(x1 - x0) + (R1 - R0)(v - centre)`, with
+    /// `x` where the centre is, and `|(R1 - R0) w| = |(R1 R0^-1 - I) R0 w| <= 2 sin(theta / 2)
+    /// |w|` with `theta` the angle of `R1 R0^-1`; a piece lies in the hull of its vertices, and
+    /// the distance to a body moves by no more than the point does. GJK's distance may exceed
+    /// the truth by its tolerance, `1e-9 (1 + d)` (`collision::convex_distance_with`), which is
+    /// taken off too, so that the bound is below the next distance GJK gives.
+    fn at(&self, at: &Pose, (centre, radius): (Pt3, f64)) -> f64 {
+        let shift = (at * centre - self.pose * centre).norm();
+        let turn = (at.rotation * self.pose.rotation.inverse()).angle();
+        self.distance - 1e-9 * (1.0 + self.distance) - shift - 2.0 * (0.5 * turn).sin() * radius
     }
 }
 
@@ -401,6 +452,9 @@ impl TrialContext<'_> {
         let mut ms: Vec<(usize, LinkMotion)> = Vec::new();
         // Each link's last closest points, which bound its distance wherever it moves.
         let mut witnesses: Vec<Option<Witness>> = vec![None; n_links];
+        // Each link's last asked clearance and its pose then: a lower bound of its clearance
+        // wherever it moves, less how far its points have moved (`Lower::at`).
+        let mut lower: Vec<Option<Lower>> = vec![None; n_links];
         while !groups.is_empty() {
             let poses = hand.link_poses_opt(&st);
             let mut changed = false;
@@ -419,7 +473,7 @@ impl TrialContext<'_> {
                     continue;
                 }
                 g.iterations += 1;
-                self.link_motions(g, &poses, palm, &mut witnesses, &mut ms);
+                self.link_motions(g, &poses, palm, &mut witnesses, &mut lower, &mut ms);
                 // An accelerated step that overlapped a body is taken back and replaced by a
                 // safe one.
                 if g.undo.is_some() && ms.iter().any(|(_, m)| m.clearance.distance <= 0.0) {
@@ -429,7 +483,7 @@ impl TrialContext<'_> {
                     }
                     let poses0 = hand.link_poses_opt(&st);
                     let mut ms0 = Vec::new();
-                    self.link_motions(g, &poses0, palm, &mut witnesses, &mut ms0);
+                    self.link_motions(g, &poses0, palm, &mut witnesses, &mut lower, &mut ms0);
                     let safe = ms0.iter().map(|(_, m)| (m.clearance.distance - target) / m.bound).fold(f64::INFINITY, f64::min).max(0.0);
                     let lead_room = room(hand, g.joints[0], st.q[g.joints[0]], g.rates[0]);
                     steps[gi] = Some(safe.min(lead_room));
@@ -603,6 +657,9 @@ impl TrialContext<'_> {
         }
         // Each link's acceleration bound (`certified_sweep`'s module docs).
         let mut accel = Vec::with_capacity(ms.len());
+        // Each link's clearance; a link whose query was passed over (`link_motions`) is asked
+        // now, since the bound that stood in for it would hold the step shorter.
+        let mut clearance = Vec::with_capacity(ms.len());
         let mut chain = Vec::new();
         for (l, m) in ms {
             chain.clear();
@@ -616,8 +673,10 @@ impl TrialContext<'_> {
             }
             let pose_l = palm * poses[*l].unwrap_or_else(Pose::identity);
             let a = chain_acceleration(&chain, hand.links[*l].vertices().map(|v| pose_l * v))?;
+            let d = if m.asked { m.clearance.distance } else { self.world.clearance(&hand.links[*l], &pose_l, self.settings.exact_clearance).distance };
+            clearance.push(d);
             if a > 0.0 {
-                let room = m.clearance.distance - target;
+                let room = d - target;
                 if room <= 0.0 {
                     return None;
                 }
@@ -633,10 +692,10 @@ impl TrialContext<'_> {
             end.q[j] = hand.joints[j].clamp(st.q[j] + g.rates[k] * step);
         }
         let end_poses = hand.link_poses_opt(&end);
-        let clear = ms.iter().zip(&accel).all(|((l, m), a)| {
+        let clear = ms.iter().zip(&accel).zip(&clearance).all(|(((l, m), a), d)| {
             // A link whose clearance covers its whole motion needs no sweep: its points move
             // at most `B D + A D^2 / 2` (their speed grows from at most `B` by at most `A`).
-            if m.clearance.distance - target >= (m.bound + 0.5 * a * step) * step {
+            if d - target >= (m.bound + 0.5 * a * step) * step {
                 return true;
             }
             let p0 = palm * poses[*l].unwrap_or_else(Pose::identity);
@@ -667,10 +726,23 @@ impl TrialContext<'_> {
         }
     }
 
-    /// The clearance and motion bound of each link of group `g` at link poses `poses`.
-    fn link_motions(&self, g: &Group, poses: &[Option<Pose>], palm: &Pose, witnesses: &mut [Option<Witness>], out: &mut Vec<(usize, LinkMotion)>) {
+    /// The clearance and motion bound of each link of group `g` at link poses `poses`, in
+    /// `g.links` order.
+    ///
+    /// `lower` holds each link's last clearance from the hulls alone, with its pose then; a
+    /// link's query may be passed over with that bound standing in for it (module docs, "far
+    /// links that cannot set the step"; `LinkMotion::asked` is false then), and `lower` takes
+    /// each answer asked. When every link is beyond `exact_clearance`, the round's step is the
+    /// smallest safe step `(d_L - gap/2) / B_L` (no Newton estimate or certified step applies),
+    /// so a link whose bound's step is at least the smallest of the links asked cannot change
+    /// it: its answer is at least its bound. With a link within the margin, an accelerated step
+    /// is at most twice the safe one, so a link passed over whose bound's step is at least
+    /// twice the smallest changes neither the step nor the Newton estimate's cap.
+    fn link_motions(&self, g: &Group, poses: &[Option<Pose>], palm: &Pose, witnesses: &mut [Option<Witness>], lower: &mut [Option<Lower>], out: &mut Vec<(usize, LinkMotion)>) {
         let hand = self.hand;
         let cm = &self.closing;
+        let target = 0.5 * self.settings.gap;
+        let far = self.settings.exact_clearance;
         out.clear();
         out.extend(g.links.iter().map(|&l| {
                 let pose_l = poses[l].unwrap_or_else(Pose::identity);
@@ -702,14 +774,70 @@ impl TrialContext<'_> {
                     let rho = if hand.parent_joint(l) == Some(j) && hand.joints[j].is_prismatic() { 1.0 } else { rho };
                     bound += g.rates[k].abs() * rho;
                 }
-                let at = palm * pose_l;
-                let upper = witnesses[l].as_ref().map_or(f64::INFINITY, |w| w.upper(&at));
-                let clearance = self.world.clearance_within(&hand.links[l], &at, self.settings.exact_clearance, upper);
-                if let Some((on_link, on_body)) = clearance.witness {
-                    witnesses[l] = Some(Witness { link_pose: at, on_link, on_body });
-                }
-                (l, LinkMotion { bound, clearance })
+                (l, LinkMotion { bound, clearance: Clearance { distance: f64::NAN, body: None, witness: None, hulls_only: false }, asked: true })
         }));
+        // Each link's lower bound now (NaN when unknown), and the links smallest bound-step
+        // first (unknown bounds first of all).
+        let mut bounds = [f64::NAN; 8];
+        for (k, (l, _)) in out.iter().enumerate().take(bounds.len()) {
+            if let Some(lo) = &lower[*l] {
+                bounds[k] = lo.at(&(palm * poses[*l].unwrap_or_else(Pose::identity)), cm.reach[*l]);
+            }
+        }
+        let by_bound = |k: usize| {
+            let (_, m) = out[k];
+            let lb = bounds.get(k).copied().unwrap_or(f64::NAN);
+            if lb.is_nan() { f64::NEG_INFINITY } else { (lb - target) / m.bound }
+        };
+        let n = out.len();
+        let (mut inline, mut heap) = ([0usize; 8], Vec::new());
+        let order: &mut [usize] = if n <= inline.len() {
+            &mut inline[..n]
+        } else {
+            heap.resize(n, 0);
+            &mut heap[..]
+        };
+        for (k, o) in order.iter_mut().enumerate() {
+            *o = k;
+        }
+        order.sort_by(|&a, &b| by_bound(a).total_cmp(&by_bound(b)));
+        let (mut all_far, mut least, mut passed) = (true, f64::INFINITY, Vec::new());
+        let mut ask = |k: usize, out: &mut Vec<(usize, LinkMotion)>| {
+            let l = out[k].0;
+            let at = palm * poses[l].unwrap_or_else(Pose::identity);
+            let upper = witnesses[l].as_ref().map_or(f64::INFINITY, |w| w.upper(&at));
+            let clearance = self.world.clearance_within(&hand.links[l], &at, far, upper);
+            if let Some((on_link, on_body)) = clearance.witness {
+                witnesses[l] = Some(Witness { link_pose: at, on_link, on_body });
+            }
+            out[k].1.clearance = clearance;
+            out[k].1.asked = true;
+            lower[l] = clearance.hulls_only.then_some(Lower { distance: clearance.distance, pose: at });
+            clearance.distance
+        };
+        for &k in order.iter() {
+            let (_, m) = out[k];
+            let lb = bounds.get(k).copied().unwrap_or(f64::NAN);
+            let step = (lb - target) / m.bound;
+            if least.is_finite() && lb > far && step >= if all_far { 1.0 } else { 2.0 } * least {
+                out[k].1.clearance = Clearance { distance: lb, body: None, witness: None, hulls_only: false };
+                out[k].1.asked = false;
+                passed.push((k, step));
+                continue;
+            }
+            let d = ask(k, out);
+            all_far &= d > far;
+            least = least.min((d - target) / m.bound);
+        }
+        // A link asked after one was passed over came within the margin: a link passed over
+        // as in an all-far round is asked after all unless its bound allows twice the step.
+        if !all_far {
+            for (k, step) in passed {
+                if step < 2.0 * least {
+                    ask(k, out);
+                }
+            }
+        }
     }
 
     /// Check the round's steps of every pair of hand links (module docs, "the hand against
@@ -882,4 +1010,52 @@ fn slab_separated(hand: &HandModel, cm: &ClosingModel, gap: f64, groups: &[Group
     let (a0, a1) = extent(a);
     let (b0, b1) = extent(b);
     a0 - b1 > gap || b0 - a1 > gap
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hand::barrett_bh8;
+    use crate::test_common::rng::Rng;
+    use crate::test_common::{random_pose, two_meshes_and_a_box};
+    use nalgebra::{Translation3, Unit, UnitQuaternion};
+
+    /// `Lower::at` never exceeds the clearance: a Barrett link's clearance at one pose, less its
+    /// motion bound to a second pose (a turn of up to 0.4 rad about an axis through a point
+    /// within 60 mm of the link, and a shift of up to 10 mm), against the clearance at the
+    /// second pose, both exact (a 1 m margin), near two meshes and a box.
+    #[test]
+    fn a_clearance_less_the_motion_bound_is_below_the_clearance_after_the_motion() {
+        let hand = barrett_bh8();
+        let cm = ClosingModel::new(&hand, 1e-4);
+        let mut rng = Rng(23);
+        let world = two_meshes_and_a_box(&mut rng);
+        let links: Vec<usize> = (0..hand.links.len()).filter(|&l| !hand.links[l].pieces.is_empty()).collect();
+        let (mut informative, mut tight) = (0, 0);
+        for case in 0..2000 {
+            let l = links[case % links.len()];
+            let link = &hand.links[l];
+            let p0 = Pose::translation(rng.range(-0.2, 0.2), 0.0, 0.0) * random_pose(&mut rng, 0.1);
+            let d0 = world.clearance(link, &p0, 1.0).distance;
+            let axis = Unit::new_normalize(rng.unit3());
+            let pivot = p0.translation.vector + Vec3::new(rng.range(-0.06, 0.06), rng.range(-0.06, 0.06), rng.range(-0.06, 0.06));
+            let turn = UnitQuaternion::from_axis_angle(&axis, rng.range(-0.4, 0.4));
+            let shift = Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)) * 0.01;
+            let motion = Pose::from_parts(Translation3::from(pivot + shift), turn) * Pose::from_parts(Translation3::from(-pivot), UnitQuaternion::identity());
+            let p1 = motion * p0;
+            let lb = Lower { distance: d0, pose: p0 }.at(&p1, cm.reach[l]);
+            let d1 = world.clearance(link, &p1, 1.0).distance;
+            assert!(lb <= d1 + 1e-12, "case {case}: the bound {lb} exceeds the clearance {d1} (from {d0})");
+            if lb > 0.0 {
+                informative += 1;
+                // The farthest a vertex actually moved, against the bound's share.
+                let moved = link.vertices().map(|v| (p1 * v - p0 * v).norm()).fold(0.0, f64::max);
+                if d0 - lb < 2.0 * moved {
+                    tight += 1;
+                }
+            }
+        }
+        assert!(informative > 500, "{informative} cases with a positive bound");
+        assert!(tight * 10 > informative * 9, "the bound is within twice the farthest vertex motion in {tight} of {informative}");
+    }
 }

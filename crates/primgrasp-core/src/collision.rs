@@ -90,6 +90,13 @@ pub struct Clearance {
     /// The closest points (on the link, on the body) in the plan frame, when the distance is
     /// exact and positive.
     pub witness: Option<(Pt3, Pt3)>,
+    /// True when every piece's distance was its distance to the bodies' hulls (their 26-DOPs),
+    /// each beyond the threshold, so that no mesh or other shape was asked. Such a distance,
+    /// less how far any point of the link moves, is below every later answer for the link
+    /// beyond the threshold, since those are hull distances too (and GJK's, within its
+    /// tolerance of 1e-9 relative). Answers from a mesh need not be: beyond the threshold they
+    /// may be any lower bound above it (`node_bound` in a hollow).
+    pub hulls_only: bool,
 }
 
 /// The bodies of a scene with their query structures.
@@ -188,7 +195,8 @@ impl World {
         // against 1 and 2: bench/README.md).
         let cutoff = exact_below.min(1.25 * upper + 1e-12);
         let bounded = cutoff < exact_below;
-        let mut best = Clearance { distance: f64::INFINITY, body: None, witness: None };
+        let mut best = Clearance { distance: f64::INFINITY, body: None, witness: None, hulls_only: true };
+        let mut hulls_only = true;
         let gaps = HalfspaceGaps::new(self, link, pose);
         for pi in gaps.nearest_first() {
             let p = &link.pieces[pi];
@@ -210,6 +218,7 @@ impl World {
                 };
                 let mut witness = None;
                 if d <= exact_below && d < best.distance {
+                    hulls_only = false;
                     // Closest points within the margin prune every BVH node farther than it.
                     d = match mesh {
                         Some(mesh) => {
@@ -248,7 +257,7 @@ impl World {
                     };
                 }
                 if d < best.distance {
-                    best = Clearance { distance: d, body: Some(b.kind), witness };
+                    best = Clearance { distance: d, body: Some(b.kind), witness, hulls_only: true };
                 }
             }
         }
@@ -256,6 +265,7 @@ impl World {
         if bounded && !found {
             return self.clearance(link, pose, exact_below);
         }
+        best.hulls_only = hulls_only;
         best
     }
 
