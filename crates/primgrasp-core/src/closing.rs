@@ -132,7 +132,7 @@ pub struct ClosingModel {
     spheres: Vec<Vec<(Pt3, f64)>>,
     /// For each link, a centre (link frame: its vertices' box's) and the largest distance of
     /// its vertices from it.
-    reach: Vec<(Pt3, f64)>,
+    balls: Vec<(Pt3, f64)>,
     /// Per preshape (in [`Preshape::ALL`] order): the link pairs checked against each other.
     pairs: [Vec<(usize, usize)>; 4],
     /// Per preshape: which of those pairs can never meet when closing from its open state
@@ -147,7 +147,7 @@ impl ClosingModel {
         let ancestors: Vec<Vec<usize>> = (0..n).map(|l| hand.ancestor_joints(l)).collect();
         let own_radius = (0..n).map(|l| hand.parent_joint(l).map_or(0.0, |j| hand.joints[j].radius_in_child(hand.links[l].vertices()))).collect();
         let spheres = hand.links.iter().map(|l| l.pieces.iter().map(|p| p.bounding_sphere()).collect()).collect();
-        let reach = hand
+        let balls = hand
             .links
             .iter()
             .map(|l| {
@@ -172,7 +172,7 @@ impl ClosingModel {
             }
             out
         });
-        let mut cm = Self { ancestors, own_radius, spheres, reach, pairs, separated: Default::default() };
+        let mut cm = Self { ancestors, own_radius, spheres, balls, pairs, separated: Default::default() };
         cm.separated = Preshape::ALL.map(|p| match hand.preshapes[p.index()].as_ref() {
             Some(state) => cm.separated_from(hand, world_gap, state, &cm.pairs[p.index()]),
             None => Vec::new(),
@@ -781,7 +781,7 @@ impl TrialContext<'_> {
         let mut bounds = [f64::NAN; 8];
         for (k, (l, _)) in out.iter().enumerate().take(bounds.len()) {
             if let Some(lo) = &lower[*l] {
-                bounds[k] = lo.at(&(palm * poses[*l].unwrap_or_else(Pose::identity)), cm.reach[*l]);
+                bounds[k] = lo.at(&(palm * poses[*l].unwrap_or_else(Pose::identity)), cm.balls[*l]);
             }
         }
         let by_bound = |k: usize| {
@@ -1043,7 +1043,7 @@ mod tests {
             let shift = Vec3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)) * 0.01;
             let motion = Pose::from_parts(Translation3::from(pivot + shift), turn) * Pose::from_parts(Translation3::from(-pivot), UnitQuaternion::identity());
             let p1 = motion * p0;
-            let lb = Lower { distance: d0, pose: p0 }.at(&p1, cm.reach[l]);
+            let lb = Lower { distance: d0, pose: p0 }.at(&p1, cm.balls[l]);
             let d1 = world.clearance(link, &p1, 1.0).distance;
             assert!(lb <= d1 + 1e-12, "case {case}: the bound {lb} exceeds the clearance {d1} (from {d0})");
             if lb > 0.0 {
