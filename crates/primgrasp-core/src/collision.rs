@@ -91,11 +91,12 @@ pub struct Clearance {
     /// exact and positive.
     pub witness: Option<(Pt3, Pt3)>,
     /// True when every piece's distance was its distance to the bodies' hulls (their 26-DOPs),
-    /// each beyond the threshold, so that no mesh or other shape was asked. Such a distance,
-    /// less how far any point of the link moves, is below every later answer for the link
-    /// beyond the threshold, since those are hull distances too (and GJK's, within its
-    /// tolerance of 1e-9 relative). Answers from a mesh need not be: beyond the threshold they
-    /// may be any lower bound above it (`node_bound` in a hollow).
+    /// each beyond the threshold, so that no mesh or other shape was asked. Such a distance `d`,
+    /// less how far any point of the link then moves, stays below the link's answer as long as
+    /// that bound is beyond the threshold: every piece is then still beyond it from the hulls,
+    /// so the answer is a hull distance too (up to GJK's tolerance, `1e-9 (1 + d)`). Answers
+    /// from a mesh need not be: beyond the threshold they may be any lower bound above it
+    /// (`node_bound` in a hollow), and a later answer may be smaller.
     pub hulls_only: bool,
 }
 
